@@ -3,10 +3,11 @@
 //! Keys are part of the public interface. Distances are world units, times seconds. A value
 //! that was never within reach (no obstacle near a drone, no pair of drones near each other) is
 //! `null`.
+//!
+//! These are plain result types: they know nothing of the simulation, which fills them
+//! ([`crate::sim`]), so a saved `metrics.json` reads back into them without the planner.
 
 use crate::math::Real;
-use crate::params::PlannerParams;
-use crate::sim::{MetricsAccumulator, TerminationReason};
 use serde::{Deserialize, Serialize};
 
 /// Per-drone results.
@@ -116,49 +117,4 @@ pub struct SlotReport {
     pub goal: [Real; 3],
     /// When the drone first came within its goal tolerance of its (moving) slot.
     pub reached_time_s: Option<Real>,
-}
-
-impl RunReport {
-    #[allow(clippy::too_many_arguments, reason = "internal constructor called from one place")]
-    pub(crate) fn new(
-        scenario: &str,
-        seed: u64,
-        params: &PlannerParams,
-        termination: TerminationReason,
-        steps: usize,
-        metrics: &MetricsAccumulator,
-        drones: Vec<DroneReport>,
-        shortcut_keeps_buffer: bool,
-    ) -> Self {
-        let reached = drones.iter().filter(|d| d.reached).count();
-        let n = drones.len().max(1) as Real;
-        let min_clearance = drones.iter().filter_map(|d| d.min_clearance).reduce(Real::min);
-        Self {
-            scenario: scenario.to_owned(),
-            method: params.method.name().to_owned(),
-            seed,
-            success: reached == drones.len() && metrics.collisions == 0,
-            termination: termination.name().to_owned(),
-            steps,
-            time_s: steps as Real * params.dt,
-            min_separation: metrics.min_separation,
-            min_clearance,
-            collisions: metrics.collisions,
-            drones_reached: reached,
-            escapes: drones.iter().map(|d| d.escapes).sum(),
-            oscillation: drones.iter().map(|d| Real::from(d.reversals)).sum::<Real>() / n,
-            path_length: drones.iter().map(|d| d.path_length).sum(),
-            optimized_length: drones.iter().map(|d| d.optimized_length).sum(),
-            straight_line_length: drones.iter().map(|d| d.straight_line_length).sum(),
-            shortcut_keeps_buffer,
-            trajectory_min_separation: None,
-            trajectory_duration_s: None,
-            trajectory_conflicts: None,
-            drones,
-            assignment: None,
-            formation_error_rms: None,
-            formation_error_max: None,
-            leader_departed_s: None,
-        }
-    }
 }

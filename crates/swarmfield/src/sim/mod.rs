@@ -16,19 +16,18 @@
 
 mod formation;
 mod metrics;
+mod outcome;
 mod trajectory;
 
 pub use formation::FormationError;
 pub use metrics::MetricsAccumulator;
+pub use outcome::PlanOutcome;
 pub use trajectory::{Frame, Record, Trajectory};
 
 use crate::math::Vec3;
-use crate::planner::{EscapeEvent, Planner};
-use crate::report::{DroneReport, RunReport, SlotReport};
+use crate::planner::Planner;
 use crate::scenario::Scenario;
-use crate::shortcut::{Shortcut, shortcut};
 use crate::spatial::IndexKind;
-use crate::timing::{TimedSwarm, TimedTrajectory, TimingLimits, time_swarm};
 use serde::Serialize;
 
 /// Why a simulation stopped.
@@ -75,22 +74,6 @@ pub trait Observer {
 }
 
 impl Observer for () {}
-
-/// Everything a plan produced.
-#[derive(Clone, Debug, Serialize)]
-pub struct PlanOutcome {
-    /// The metrics, in the shape of `run --json`.
-    pub report: RunReport,
-    /// The recorded trajectory.
-    pub trajectory: Trajectory,
-    /// The shortened path of each drone (`full` only; empty otherwise).
-    pub shortened: Vec<Shortcut>,
-    /// Every escape that started.
-    pub escapes: Vec<EscapeEvent>,
-    /// The timed trajectories (shortened where conflict-free, flown otherwise); `None` unless
-    /// every step was recorded (`Record::Every(1)`, the default).
-    pub timed: Option<TimedSwarm>,
-}
 
 /// A running simulation.
 #[derive(Clone, Debug)]
@@ -254,144 +237,6 @@ impl Simulation {
             positions: self.positions.clone(),
             velocities: self.velocities.clone(),
         });
-    }
-
-    /// Ends the simulation (at whatever step it is) and builds the outcome.
-    #[must_use]
-    pub fn finish(mut self) -> PlanOutcome {
-        let termination = self.termination.unwrap_or(TerminationReason::MaxSteps);
-        if self.options.record != Record::None {
-            self.record_frame();
-        }
-        let params = *self.planner.params();
-        let goals = self.planner.goals();
-        let shortened: Vec<Shortcut> = if params.method.shortcuts() && self.options.record != Record::None {
-            (0..self.positions.len())
-                .map(|i| {
-                    shortcut(
-                        &self.trajectory.path(i),
-                        self.planner.all_obstacles(),
-                        params.safety_radius,
-                        params.shortcut_buffer,
-                    )
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let escapes: Vec<u32> = self.planner.escapes().collect();
-        let m = &self.metrics;
-        let drones: Vec<DroneReport> = (0..self.positions.len())
-            .map(|i| {
-                let final_distance = self.positions[i].distance(goals[i]);
-                DroneReport {
-                    id: self.ids[i].clone(),
-                    reached: final_distance <= params.goal_tolerance,
-                    final_distance,
-                    path_length: m.path_length[i],
-                    optimized_length: shortened.get(i).map_or(m.path_length[i], |s| s.length),
-                    straight_line_length: self.straight[i],
-                    escapes: escapes[i],
-                    min_clearance: m.min_clearance[i],
-                    reversals: m.reversals[i],
-                    reached_time_s: m.first_reached[i].map(|s| s as f64 * params.dt),
-                    trajectory_source: None,
-                    trajectory_start_delay_s: None,
-                }
-            })
-            .collect();
-        let mut report = RunReport::new(
-            &self.scenario_name,
-            self.seed,
-            &params,
-            termination,
-            self.step,
-            m,
-            drones,
-            shortened.iter().all(|s| s.keeps_buffer),
-        );
-        if let Some(f) = &self.formation {
-            self.formation_error.finish(f, &self.planner, &self.positions);
-            report.success &= self.planner.goals_settled();
-            report.assignment = Some(
-                f.members
-                    .iter()
-                    .map(|mb| SlotReport {
-                        id: self.ids[mb.drone].clone(),
-                        slot: mb.slot,
-                        goal: goals[mb.drone].to_array(),
-                        reached_time_s: m.first_reached[mb.drone].map(|s| s as f64 * params.dt),
-                    })
-                    .collect(),
-            );
-            report.formation_error_rms = Some(self.formation_error.rms());
-            report.formation_error_max = Some(self.formation_error.max);
-            report.leader_departed_s = self.planner.departed_s();
-        }
-        // The flown fallback must be the flight itself, which the metrics checked: only a
-        // trajectory recorded at every step is.
-        let timed = (self.options.record == Record::Every(1)).then(|| self.time_trajectories(&shortened));
-        if let Some(t) = &timed {
-            report.trajectory_min_separation = t.min_separation;
-            report.trajectory_duration_s = Some(t.duration_s);
-            report.trajectory_conflicts = Some(t.conflicts_found);
-            for (d, tr) in report.drones.iter_mut().zip(&t.trajectories) {
-                d.trajectory_source = Some(tr.source.name().to_owned());
-                d.trajectory_start_delay_s = Some(tr.start_delay_s);
-            }
-        }
-        PlanOutcome {
-            report,
-            trajectory: self.trajectory,
-            shortened,
-            escapes: self.planner.escape_events().to_vec(),
-            timed,
-        }
-    }
-
-    /// Times the shortened paths (those that keep their buffer) and the flown ones, and
-    /// resolves conflicts between drones ([`crate::timing`]).
-    fn time_trajectories(&self, shortened: &[Shortcut]) -> TimedSwarm {
-        let params = self.planner.params();
-        let times: Vec<f64> = self.trajectory.frames.iter().map(|f| f.time_s).collect();
-        let flown: Vec<TimedTrajectory> =
-            (0..self.positions.len()).map(|i| TimedTrajectory::flown(&times, &self.trajectory.path(i))).collect();
-        let via_points: Vec<Option<Vec<Vec3>>> = (0..self.positions.len())
-            .map(|i| {
-                shortened
-                    .get(i)
-                    .filter(|s| {
-                        s.keeps_buffer && self.clear_of_moving_obstacles(&s.points) && !self.in_moving_formation(i)
-                    })
-                    .map(|s| s.points.clone())
-            })
-            .collect();
-        let limits = TimingLimits {
-            safety_radius: params.safety_radius,
-            max_speed: params.max_speed,
-            max_accel: params.max_accel,
-            reach: params.influence_distance + 2.0 * params.safety_radius,
-        };
-        time_swarm(&via_points, &flown, self.metrics.min_separation, limits)
-    }
-
-    /// A drone of a moving formation keeps its flown timing: it follows the leader, and retimed
-    /// alone it would leave its slot.
-    fn in_moving_formation(&self, i: usize) -> bool {
-        self.formation.as_ref().is_some_and(|f| f.is_moving() && f.members.iter().any(|m| m.drone == i))
-    }
-
-    /// Whether a shortened path keeps the shortcut buffer from everything the moving obstacles
-    /// sweep. Its new segments always do; a flown step inside a swept region was clear only at
-    /// the time it was flown, so such a path is not retimed: the drone keeps its flown timing.
-    fn clear_of_moving_obstacles(&self, points: &[Vec3]) -> bool {
-        let params = self.planner.params();
-        let need = params.safety_radius + params.shortcut_buffer;
-        self.planner.moving_obstacles().all(|(_, o)| {
-            points
-                .windows(2)
-                .all(|w| o.swept_lower_bound(w[0], w[1]) >= need || o.swept_segment_distance(w[0], w[1]) >= need)
-        })
     }
 }
 
