@@ -27,6 +27,7 @@ pub mod generate;
 pub mod geometry;
 pub mod kinematics;
 pub mod math;
+pub mod obstacle;
 pub mod params;
 pub mod planner;
 pub mod report;

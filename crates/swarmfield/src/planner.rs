@@ -20,11 +20,11 @@ use crate::error::{Error, Result};
 use crate::escape::EscapeMemory;
 use crate::field::{FieldParams, RepulsiveSource};
 use crate::formation::Formation;
-use crate::geometry::Shape;
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
+use crate::obstacle::{MovingSnapshot, Obstacle, Obstacles};
 use crate::params::PlannerParams;
-use crate::scenario::{Obstacle, Scenario};
+use crate::scenario::Scenario;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
 /// Below this many drones a step runs on the calling thread (rayon's overhead would dominate).
@@ -70,7 +70,7 @@ pub struct Planner {
     params: PlannerParams,
     field: FieldParams,
     kinematics: Kinematics,
-    obstacles: Vec<Obstacle>,
+    obstacles: Obstacles,
     goals: Vec<Vec3>,
     memory: Vec<EscapeMemory>,
     started: Vec<bool>,
@@ -93,12 +93,8 @@ pub struct Planner {
 struct Schedule {
     /// Planner time (s): the time of the positions the next [`Planner::command`] receives.
     time_s: Real,
-    /// Every obstacle, static and moving, in scenario order.
-    all_obstacles: Vec<Obstacle>,
-    /// The moving obstacles.
-    moving: Vec<Obstacle>,
-    /// Their shapes and velocities at `time_s`.
-    moving_now: Vec<(Shape, Vec3)>,
+    /// The moving obstacles at `time_s`.
+    moving_now: MovingSnapshot,
     /// The formation, if it moves.
     formation: Option<Formation>,
     /// When the leader set off (s).
@@ -106,15 +102,8 @@ struct Schedule {
 }
 
 impl Schedule {
-    fn new(obstacles: &[Obstacle], formation: Option<Formation>) -> Self {
-        Self {
-            time_s: 0.0,
-            all_obstacles: obstacles.to_vec(),
-            moving: obstacles.iter().filter(|o| o.is_moving()).cloned().collect(),
-            moving_now: Vec::new(),
-            formation,
-            departed_s: None,
-        }
+    fn new(formation: Option<Formation>) -> Self {
+        Self { time_s: 0.0, moving_now: MovingSnapshot::default(), formation, departed_s: None }
     }
 }
 
@@ -137,10 +126,10 @@ impl Planner {
     #[must_use]
     pub fn with_index(scenario: &Scenario, index: IndexKind) -> Self {
         let params = scenario.params;
-        let static_obstacles: Vec<Obstacle> = scenario.obstacles.iter().filter(|o| !o.is_moving()).cloned().collect();
+        let obstacles = Obstacles::new(scenario.obstacles.clone());
         Self {
             index,
-            obstacle_index: obstacle_index(index, &static_obstacles),
+            obstacle_index: obstacle_index(index, obstacles.static_obstacles()),
             lists: drone_lists(&params),
             near: vec![NearList::default(); scenario.drones.len()],
             sources: vec![[0; 2]; scenario.drones.len()],
@@ -148,13 +137,13 @@ impl Planner {
             params,
             field: FieldParams::from_params(&params),
             kinematics: Kinematics { dt: params.dt, max_speed: params.max_speed, max_accel: params.max_accel },
-            obstacles: static_obstacles,
+            obstacles,
             goals: scenario.drones.iter().map(|d| d.goal).collect(),
             memory: (0..scenario.drones.len()).map(|i| EscapeMemory::new(scenario.seed, i)).collect(),
             started: vec![false; scenario.drones.len()],
             events: Vec::new(),
             step: 0,
-            schedule: Schedule::new(&scenario.obstacles, scenario.formation.clone().filter(Formation::is_moving)),
+            schedule: Schedule::new(scenario.formation.clone().filter(Formation::is_moving)),
         }
         .at_time(0.0)
     }
@@ -169,12 +158,7 @@ impl Planner {
     pub fn set_time(&mut self, t: Real) {
         let s = &mut self.schedule;
         s.time_s = if t.is_finite() { t } else { 0.0 };
-        s.moving_now.clear();
-        s.moving_now.extend(
-            s.moving
-                .iter()
-                .map(|o| (o.shape_at(s.time_s), o.motion.as_ref().map_or(Vec3::ZERO, |m| m.velocity_at(s.time_s)))),
-        );
+        s.moving_now.update(&self.obstacles, s.time_s);
         if let Some(f) = &s.formation {
             let leader_t = s.departed_s.map_or(0.0, |d| s.time_s - d);
             for m in &f.members {
@@ -209,12 +193,12 @@ impl Planner {
     /// Every obstacle, static and moving, in scenario order (moving ones at `t = 0`).
     #[must_use]
     pub fn all_obstacles(&self) -> &[Obstacle] {
-        &self.schedule.all_obstacles
+        self.obstacles.all()
     }
 
     /// The moving obstacles with their index in [`Planner::all_obstacles`].
     pub fn moving_obstacles(&self) -> impl Iterator<Item = (usize, &Obstacle)> + Clone + '_ {
-        self.schedule.all_obstacles.iter().enumerate().filter(|(_, o)| o.is_moving())
+        self.obstacles.moving()
     }
 
     /// The parameters in force.
@@ -232,7 +216,7 @@ impl Planner {
     /// The static obstacles (see [`Planner::all_obstacles`] and [`Planner::moving_obstacles`]).
     #[must_use]
     pub fn obstacles(&self) -> &[Obstacle] {
-        &self.obstacles
+        self.obstacles.static_obstacles()
     }
 
     /// The neighbour search in use.
@@ -316,7 +300,7 @@ impl Planner {
             params: &self.params,
             field: &self.field,
             kinematics: &self.kinematics,
-            obstacles: &self.obstacles,
+            obstacles: self.obstacles.static_obstacles(),
             neighbours,
             goals: &self.goals,
             moving: &self.schedule.moving_now,
@@ -428,8 +412,8 @@ struct StepContext<'a> {
     obstacles: &'a [Obstacle],
     neighbours: Neighbours<'a>,
     goals: &'a [Vec3],
-    /// Moving obstacles at the current time, with their velocities.
-    moving: &'a [(Shape, Vec3)],
+    /// Moving obstacles at the current time.
+    moving: &'a MovingSnapshot,
     positions: &'a [Vec3],
     velocities: &'a [Vec3],
 }
@@ -494,7 +478,7 @@ impl StepContext<'_> {
         let goal = self.goals[i];
         let obstacle_sources = self.gather_sources(i, near, sources);
         let mut force = self.field.total_force(p, goal, sources.iter().map(|&(_, s)| s));
-        force += self.moving_force(p, goal);
+        force += self.field.moving_force(p, goal, self.moving);
         let mut new_escape = false;
         if self.params.method.escapes() {
             let rho_g = p.distance(goal);
@@ -506,23 +490,6 @@ impl StepContext<'_> {
             new_escape = started;
         }
         (self.kinematics.velocity_command(force, self.velocities[i], goal - p), new_escape, obstacle_sources)
-    }
-
-    /// Repulsion of the moving obstacles at their current positions.
-    fn moving_force(&self, p: Vec3, goal: Vec3) -> Vec3 {
-        if self.moving.is_empty() {
-            return Vec3::ZERO;
-        }
-        let rho0 = self.field.influence_distance;
-        let sources = self
-            .moving
-            .iter()
-            .map(|(shape, u)| {
-                let s = self.field.obstacle_source(shape, p);
-                RepulsiveSource { normal: FieldParams::sidestep_normal(s.normal, *u), ..s }
-            })
-            .filter(|s| s.clearance <= rho0);
-        self.field.moving_obstacle_force(p, goal, sources)
     }
 }
 
@@ -573,10 +540,10 @@ impl Planner {
         check_obstacles(&obstacles)?;
         let n = goals.len();
         let index = IndexKind::default();
-        let static_obstacles: Vec<Obstacle> = obstacles.iter().filter(|o| !o.is_moving()).cloned().collect();
+        let obstacles = Obstacles::new(obstacles);
         Ok(Self {
             index,
-            obstacle_index: obstacle_index(index, &static_obstacles),
+            obstacle_index: obstacle_index(index, obstacles.static_obstacles()),
             lists: drone_lists(&params),
             near: vec![NearList::default(); n],
             sources: vec![[0; 2]; n],
@@ -584,8 +551,8 @@ impl Planner {
             params,
             field: FieldParams::from_params(&params),
             kinematics: Kinematics { dt: params.dt, max_speed: params.max_speed, max_accel: params.max_accel },
-            schedule: Schedule::new(&obstacles, None),
-            obstacles: static_obstacles,
+            schedule: Schedule::new(None),
+            obstacles,
             goals,
             memory: (0..n).map(|i| EscapeMemory::new(seed, i)).collect(),
             started: vec![false; n],
@@ -618,9 +585,9 @@ impl Planner {
         let formation = self.schedule.formation.take();
         let departed = self.schedule.departed_s;
         let time = self.schedule.time_s;
-        self.schedule = Schedule { departed_s: departed, ..Schedule::new(&obstacles, formation) };
-        self.obstacles = obstacles.into_iter().filter(|o| !o.is_moving()).collect();
-        self.obstacle_index = obstacle_index(self.index, &self.obstacles);
+        self.schedule = Schedule { departed_s: departed, ..Schedule::new(formation) };
+        self.obstacles = Obstacles::new(obstacles);
+        self.obstacle_index = obstacle_index(self.index, self.obstacles.static_obstacles());
         self.near.iter_mut().for_each(NearList::clear);
         // Obstacles with a motion move with the planner clock from here on.
         self.set_time(time);
@@ -674,14 +641,15 @@ mod tests {
         let mut lists = planner.lists.clone();
         lists.update(positions);
         let velocities = vec![Vec3::ZERO; positions.len()];
+        let still = MovingSnapshot::default();
         let ctx = |neighbours| StepContext {
             params: &planner.params,
             field: &planner.field,
             kinematics: &planner.kinematics,
-            obstacles: &planner.obstacles,
+            obstacles: planner.obstacles.static_obstacles(),
             neighbours,
             goals: &planner.goals,
-            moving: &[],
+            moving: &still,
             positions,
             velocities: &velocities,
         };

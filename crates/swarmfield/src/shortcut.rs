@@ -14,7 +14,7 @@
 //! are kept as flown: they were clear at the times they were flown.
 
 use crate::math::{Real, Vec3};
-use crate::scenario::Obstacle;
+use crate::obstacle::Obstacle;
 use serde::Serialize;
 
 /// A shortened path and its check.
@@ -65,12 +65,7 @@ pub fn segment_clearance(a: Vec3, b: Vec3, obstacles: &[Obstacle], safety_radius
 pub fn shortcut(path: &[Vec3], obstacles: &[Obstacle], safety_radius: Real, buffer: Real) -> Shortcut {
     // The decision needs no exact minimum: an obstacle whose lower bound already keeps the
     // buffer is skipped, and the first exact violation ends the test.
-    let clear = |a: Vec3, b: Vec3| {
-        obstacles.iter().all(|o| {
-            o.swept_lower_bound(a, b) - safety_radius >= buffer
-                || o.swept_segment_distance(a, b) - safety_radius >= buffer
-        })
-    };
+    let clear = |a: Vec3, b: Vec3| obstacles.iter().all(|o| o.sweep_clear(a, b, |d| d - safety_radius >= buffer));
     let mut points = Vec::new();
     let mut flown_step = Vec::new();
     if let Some(&first) = path.first() {

@@ -16,9 +16,10 @@
 use crate::error::{Error, Result};
 use crate::geometry::{Shape, Sphere};
 use crate::math::{Real, Vec3};
+use crate::obstacle::Obstacle;
 use crate::params::{Method, PlannerParams};
 use crate::rng::DroneRng;
-use crate::scenario::{Drone, Obstacle, Scenario};
+use crate::scenario::{Drone, Scenario};
 use crate::spatial::DroneGrid;
 
 /// Largest mean neighbour count a lattice of safe spacing allows with some jitter.

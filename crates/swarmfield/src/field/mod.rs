@@ -21,6 +21,7 @@
 //! in world units per second (see [`crate::kinematics`]).
 
 mod attractive;
+mod moving;
 mod repulsive;
 mod weight;
 
@@ -124,67 +125,6 @@ impl FieldParams {
             force += repulsive_force(&source, self.influence_distance, self.rho_min(), w, grad_w);
         }
         force
-    }
-
-    /// Repulsion of moving obstacles on a drone at `p` with goal `goal`.
-    ///
-    /// A moving obstacle can sweep over a drone that sits on its goal, where the goal weight
-    /// `w` (and with it the modified repulsion) vanishes; so its repulsion uses the weight
-    /// `max(w, 1)` (the classical field near the goal, the modified one farther out), with
-    /// `grad w` where `w > 1` and zero elsewhere: the exact gradient of that potential.
-    ///
-    /// ```
-    /// use swarmfield::field::{FieldParams, RepulsiveSource};
-    /// use swarmfield::math::Vec3;
-    /// use swarmfield::PlannerParams;
-    /// let field = FieldParams::from_params(&PlannerParams::default());
-    /// let src = RepulsiveSource { clearance: 0.5, normal: Vec3::X, gain: 9.0 };
-    /// // At its goal the drone is still pushed away.
-    /// assert!(field.moving_obstacle_force(Vec3::ZERO, Vec3::ZERO, [src]).x > 0.0);
-    /// ```
-    #[must_use]
-    pub fn moving_obstacle_force(
-        &self,
-        p: Vec3,
-        goal: Vec3,
-        sources: impl IntoIterator<Item = RepulsiveSource>,
-    ) -> Vec3 {
-        let (w, grad_w) = self.weight.eval(p - goal);
-        let (w, grad_w) = if w >= 1.0 { (w, grad_w) } else { (1.0, Vec3::ZERO) };
-        sources
-            .into_iter()
-            .map(|source| repulsive_force(&source, self.influence_distance, self.rho_min(), w, grad_w))
-            .sum()
-    }
-
-    /// The direction in which a moving obstacle pushes a drone: its outward normal `n`, turned
-    /// sideways for a drone ahead of the obstacle (`c = n . u_hat > 0` for the obstacle
-    /// velocity `u`): `unit(n + c s)` with `s` the unit of `n - c u_hat`, the way out of the
-    /// obstacle's path (`u_hat x z`, or any perpendicular for a vertical `u`, exactly head-on).
-    /// Pushed along `n` alone, a drone in the path is driven ahead of the obstacle for as long as
-    /// it moves; pushed sideways alone, nothing holds it off the obstacle when something else
-    /// pushes it back. Head-on the push is 45 degrees between away and sideways; at `c = 0` it is
-    /// `n`, so the direction is continuous off the obstacle's axis.
-    ///
-    /// ```
-    /// use swarmfield::field::FieldParams;
-    /// use swarmfield::math::Vec3;
-    /// // Straight ahead of an obstacle moving +x: half away, half to the side (u x z = -y).
-    /// let d = FieldParams::sidestep_normal(Vec3::X, Vec3::X);
-    /// assert!((d - Vec3::new(1.0, -1.0, 0.0).normalize()).length() < 1e-12);
-    /// // Beside or behind it: the plain normal.
-    /// assert_eq!(FieldParams::sidestep_normal(Vec3::Y, Vec3::X), Vec3::Y);
-    /// ```
-    #[must_use]
-    pub fn sidestep_normal(normal: Vec3, obstacle_velocity: Vec3) -> Vec3 {
-        let u = unit_or(obstacle_velocity, Vec3::ZERO);
-        let along = normal.dot(u);
-        if along <= 0.0 {
-            return normal;
-        }
-        let fallback = unit_or(u.cross(Vec3::Z), u.any_orthonormal_vector());
-        let side = unit_or(normal - u * along, fallback);
-        unit_or(normal + side * along, normal)
     }
 
     /// Total potential matching [`FieldParams::total_force`] (for tests and diagnostics).

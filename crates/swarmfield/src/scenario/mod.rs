@@ -8,14 +8,13 @@ mod file;
 mod formation;
 mod keys;
 mod load;
-mod motion;
 mod shapes;
 mod tree;
 mod validate;
 
+pub use crate::obstacle::{Motion, Obstacle, Waypoint};
 pub use file::{DistanceOrOff, DroneFile, FormationFile, ObstacleFile, PlannerFile, ScenarioFile};
 pub use load::{Format, MAX_FILE_BYTES};
-pub use motion::{Motion, Waypoint};
 pub use validate::{
     MAX_DRONES, MAX_MAGNITUDE, MAX_OBSTACLES, MAX_RECORDED_SAMPLES, MAX_STEPS, MIN_INFLUENCE_DISTANCE,
     check_record_budget,
@@ -23,7 +22,6 @@ pub use validate::{
 
 use crate::error::Result;
 use crate::formation::Formation;
-use crate::geometry::Shape;
 use crate::math::Vec3;
 use crate::params::PlannerParams;
 use serde::Serialize;
@@ -38,15 +36,6 @@ pub struct Drone {
     pub start: Vec3,
     /// Goal position (world units); for a formation drone, its slot at the end of the route.
     pub goal: Vec3,
-}
-
-/// One obstacle.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Obstacle {
-    /// Its shape and placement (at `t = 0` for a moving obstacle).
-    pub shape: Shape,
-    /// How it moves (`None`: static).
-    pub motion: Option<Motion>,
 }
 
 /// A validated scenario.

@@ -29,8 +29,8 @@
 //! reach is left as it is.
 
 use crate::math::{Real, Vec3, closest_approach};
+use crate::obstacle::{Obstacle, StepMotion};
 use crate::planner::PARALLEL_MIN_DRONES;
-use crate::scenario::Obstacle;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
 /// Displacements shorter than this (world units) do not count for reversals.
@@ -410,17 +410,16 @@ impl MetricsAccumulator {
         t1: Real,
         moving: impl Iterator<Item = (usize, &'a Obstacle)> + Clone,
     ) {
-        // Collected once: the iterator may filter every obstacle of the scene.
-        let moving: Vec<(usize, &Obstacle)> = moving.collect();
+        // Collected once, with where each obstacle is over the step: the iterator may filter
+        // every obstacle of the scene.
+        let moving: Vec<(usize, &Obstacle, StepMotion)> = moving.map(|(j, o)| (j, o, o.over_step(t0, t1))).collect();
         if moving.is_empty() {
             return;
         }
         for i in 0..new.len() {
-            for &(j, o) in &moving {
-                let shape = o.shape_at(t0);
-                let travel = o.shape_at(t1).center().distance(shape.center());
+            for &(j, o, step) in &moving {
                 let contacts = &mut self.state[i].moving_contacts;
-                if shape.distance(old[i]).distance - self.safety_radius > self.obstacle_reach + travel {
+                if step.start.distance(old[i]).distance - self.safety_radius > self.obstacle_reach + step.travel {
                     set_contact(contacts, j as u32, false);
                     continue;
                 }

@@ -3,6 +3,7 @@
 
 use super::{Simulation, TerminationReason, Trajectory};
 use crate::math::{Real, Vec3};
+use crate::obstacle::path_clear_of_sweeps;
 use crate::planner::EscapeEvent;
 use crate::report::{DroneReport, RunReport, SlotReport};
 use crate::shortcut::{Shortcut, shortcut};
@@ -149,11 +150,7 @@ impl Simulation {
     fn clear_of_moving_obstacles(&self, points: &[Vec3]) -> bool {
         let params = self.planner.params();
         let need = params.safety_radius + params.shortcut_buffer;
-        self.planner.moving_obstacles().all(|(_, o)| {
-            points
-                .windows(2)
-                .all(|w| o.swept_lower_bound(w[0], w[1]) >= need || o.swept_segment_distance(w[0], w[1]) >= need)
-        })
+        path_clear_of_sweeps(self.planner.moving_obstacles().map(|(_, o)| o), points, need)
     }
 
     /// The swarm-wide figures: sums and extremes over the drones' reports, and the metrics'

@@ -3,9 +3,10 @@
 use crate::bench::SyntheticSwarm;
 use crate::geometry::{Cuboid, Cylinder, Shape, Sphere};
 use crate::math::{Real, Vec3};
+use crate::obstacle::Obstacle;
 use crate::params::Method;
 use crate::rng::DroneRng;
-use crate::scenario::{Obstacle, Scenario};
+use crate::scenario::Scenario;
 use crate::sim::{PlanOutcome, Record, SimOptions, Simulation};
 use crate::spatial::IndexKind;
 

@@ -1,0 +1,89 @@
+//! Obstacles, static and moving: one concept that the field, the metrics, the shortcut and the
+//! timing all ask through the same calls.
+//!
+//! An [`Obstacle`] is a [`Shape`] placed at `t = 0` and, for a moving one, a [`Motion`]. What
+//! each part of the planner needs from it, in world units:
+//! - the field: the signed surface distance and outward normal of the static shapes
+//!   ([`Shape::distance`]) and of the moving ones at the planner clock ([`MovingSnapshot`]);
+//! - the metrics: the exact clearance over a step, [`Shape::segment_distance`] for a static
+//!   obstacle and [`Obstacle::step_clearance`] for a moving one (both move during the step);
+//! - the shortcut and the timing, which have no clock of their own: the distance to everything
+//!   the obstacle sweeps from `t = 0` on ([`Obstacle::swept_segment_distance`], with the cheap
+//!   [`Obstacle::swept_lower_bound`] and the decision [`Obstacle::sweep_clear`]).
+//!
+//! [`Obstacles`] keeps a scene's obstacles in scenario order and split once into the static
+//! ones (indexed by the spatial hierarchy, visited through it) and the moving ones (visited one
+//! by one every step).
+
+mod motion;
+mod moving;
+mod swept;
+
+pub use motion::{Motion, Waypoint};
+pub use moving::{MovingSnapshot, MovingState, StepMotion};
+pub use swept::path_clear_of_sweeps;
+
+use crate::geometry::Shape;
+use serde::Serialize;
+
+/// One obstacle.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Obstacle {
+    /// Its shape and placement (at `t = 0` for a moving obstacle).
+    pub shape: Shape,
+    /// How it moves (`None`: static).
+    pub motion: Option<Motion>,
+}
+
+/// A scene's obstacles: all of them in scenario order, and the static ones apart.
+///
+/// ```
+/// use swarmfield::geometry::{Shape, Sphere};
+/// use swarmfield::math::Vec3;
+/// use swarmfield::obstacle::{Motion, Obstacle, Obstacles};
+/// let ball = |x: f64, motion| Obstacle { shape: Shape::Sphere(Sphere { center: Vec3::X * x, radius: 1.0 }), motion };
+/// let set = Obstacles::new(vec![ball(0.0, None), ball(5.0, Some(Motion::Velocity(Vec3::Y))), ball(9.0, None)]);
+/// assert_eq!(set.all().len(), 3);
+/// assert_eq!(set.static_obstacles().len(), 2);
+/// assert_eq!(set.moving().map(|(j, _)| j).collect::<Vec<_>>(), vec![1]);
+/// ```
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Obstacles {
+    /// Every obstacle, in scenario order (moving ones at `t = 0`).
+    all: Vec<Obstacle>,
+    /// The static ones, in scenario order.
+    fixed: Vec<Obstacle>,
+}
+
+impl Obstacles {
+    /// The set of `obstacles` (in scenario order).
+    #[must_use]
+    pub fn new(obstacles: Vec<Obstacle>) -> Self {
+        let fixed = obstacles.iter().filter(|o| !o.is_moving()).cloned().collect();
+        Self { all: obstacles, fixed }
+    }
+
+    /// Every obstacle, static and moving, in scenario order (moving ones at `t = 0`).
+    #[must_use]
+    pub fn all(&self) -> &[Obstacle] {
+        &self.all
+    }
+
+    /// The static obstacles, in scenario order. Their indices in this slice are the ones the
+    /// spatial index and the metrics' static contacts use.
+    #[must_use]
+    pub fn static_obstacles(&self) -> &[Obstacle] {
+        &self.fixed
+    }
+
+    /// The moving obstacles with their index in [`Obstacles::all`].
+    pub fn moving(&self) -> impl Iterator<Item = (usize, &Obstacle)> + Clone + '_ {
+        self.all.iter().enumerate().filter(|(_, o)| o.is_moving())
+    }
+
+    /// Whether any obstacle moves.
+    #[must_use]
+    pub fn any_moving(&self) -> bool {
+        self.fixed.len() < self.all.len()
+    }
+}
