@@ -19,7 +19,7 @@
 use crate::error::{Error, Result};
 use crate::escape::EscapeMemory;
 use crate::field::{FieldParams, RepulsiveSource};
-use crate::formation::Formation;
+use crate::formation::{Formation, FormationSchedule};
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle, Obstacles};
@@ -96,14 +96,12 @@ struct Schedule {
     /// The moving obstacles at `time_s`.
     moving_now: MovingSnapshot,
     /// The formation, if it moves.
-    formation: Option<Formation>,
-    /// When the leader set off (s).
-    departed_s: Option<Real>,
+    formation: Option<FormationSchedule>,
 }
 
 impl Schedule {
     fn new(formation: Option<Formation>) -> Self {
-        Self { time_s: 0.0, moving_now: MovingSnapshot::default(), formation, departed_s: None }
+        Self { time_s: 0.0, moving_now: MovingSnapshot::default(), formation: formation.map(FormationSchedule::new) }
     }
 }
 
@@ -160,12 +158,7 @@ impl Planner {
         s.time_s = if t.is_finite() { t } else { 0.0 };
         s.moving_now.update(&self.obstacles, s.time_s);
         if let Some(f) = &s.formation {
-            let leader_t = s.departed_s.map_or(0.0, |d| s.time_s - d);
-            for m in &f.members {
-                if let Some(g) = self.goals.get_mut(m.drone) {
-                    *g = f.slot_position(m.slot, leader_t);
-                }
-            }
+            f.place_goals(s.time_s, &mut self.goals);
         }
     }
 
@@ -179,7 +172,7 @@ impl Planner {
     /// goal tolerance of its slot); `None` before, and without a moving formation.
     #[must_use]
     pub fn departed_s(&self) -> Option<Real> {
-        self.schedule.departed_s
+        self.schedule.formation.as_ref().and_then(FormationSchedule::departed_s)
     }
 
     /// Whether the goals have stopped moving: no moving formation, or its leader has flown
@@ -187,7 +180,7 @@ impl Planner {
     #[must_use]
     pub fn goals_settled(&self) -> bool {
         let s = &self.schedule;
-        s.formation.as_ref().is_none_or(|f| s.departed_s.is_some_and(|d| s.time_s - d >= f.duration_s()))
+        s.formation.as_ref().is_none_or(|f| f.settled(s.time_s))
     }
 
     /// Every obstacle, static and moving, in scenario order (moving ones at `t = 0`).
@@ -379,15 +372,9 @@ impl Planner {
 
     /// A moving formation's leader sets off once every member is within its goal tolerance.
     fn maybe_depart(&mut self, positions: &[Vec3]) {
-        let s = &self.schedule;
-        let Some(f) = &s.formation else { return };
-        if s.departed_s.is_some() {
-            return;
-        }
-        let tol = self.params.goal_tolerance;
-        if f.members.iter().all(|m| positions[m.drone].distance(self.goals[m.drone]) <= tol) {
-            let t = s.time_s;
-            self.schedule.departed_s = Some(t);
+        let s = &mut self.schedule;
+        if let Some(f) = &mut s.formation {
+            f.depart_when_formed(positions, &self.goals, self.params.goal_tolerance, s.time_s);
         }
     }
 }
@@ -582,10 +569,7 @@ impl Planner {
     /// obstacles in force are then unchanged.
     pub fn set_obstacles(&mut self, obstacles: Vec<Obstacle>) -> Result<()> {
         check_obstacles(&obstacles)?;
-        let formation = self.schedule.formation.take();
-        let departed = self.schedule.departed_s;
         let time = self.schedule.time_s;
-        self.schedule = Schedule { departed_s: departed, ..Schedule::new(formation) };
         self.obstacles = Obstacles::new(obstacles);
         self.obstacle_index = obstacle_index(self.index, self.obstacles.static_obstacles());
         self.near.iter_mut().for_each(NearList::clear);

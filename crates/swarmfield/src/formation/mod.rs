@@ -19,13 +19,22 @@
 //!
 //! **Moving formation.** With a route the leader holds at the route's first point until every
 //! formation drone is within its goal tolerance of its slot (the formation has formed up),
-//! then flies the route at `speed` ([`LeaderRoute`]); each drone's goal is its slot `S_k(t)`.
+//! then flies the route at `speed` ([`LeaderRoute`]); each drone's goal is its slot `S_k(t)`
+//! ([`FormationSchedule`], which the planner follows). [`FormationError`] measures how well the
+//! members keep their slots.
+//!
+//! Everything about formations lives here; the scenario's `[formation]` table is validated in
+//! `scenario` into a [`Formation`] built from these parts.
 
 mod assign;
 mod route;
+mod schedule;
+mod tracking;
 
 pub use assign::{MAX_ASSIGNED, assign_slots, assignment_cost};
 pub use route::LeaderRoute;
+pub use schedule::FormationSchedule;
+pub use tracking::FormationError;
 
 use crate::math::{Real, Vec3};
 use glam::DQuat;
@@ -244,6 +253,13 @@ impl Formation {
     #[must_use]
     pub fn is_moving(&self) -> bool {
         self.route.as_ref().is_some_and(|r| r.length() > 0.0)
+    }
+
+    /// Whether drone `drone` flies in this formation and the formation moves (its goal is a
+    /// moving slot, so its timing follows the leader's).
+    #[must_use]
+    pub fn moves_drone(&self, drone: usize) -> bool {
+        self.is_moving() && self.members.iter().any(|m| m.drone == drone)
     }
 }
 

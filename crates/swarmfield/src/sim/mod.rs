@@ -14,16 +14,15 @@
 //! assert!(outcome.report.success);
 //! ```
 
-mod formation;
 mod metrics;
 mod outcome;
 mod trajectory;
 
-pub use formation::FormationError;
 pub use metrics::MetricsAccumulator;
 pub use outcome::PlanOutcome;
 pub use trajectory::{Frame, Record, Trajectory};
 
+use crate::formation::{Formation, FormationError};
 use crate::math::Vec3;
 use crate::planner::Planner;
 use crate::scenario::Scenario;
@@ -92,7 +91,7 @@ pub struct Simulation {
     termination: Option<TerminationReason>,
     straight: Vec<f64>,
     ids: Vec<String>,
-    formation: Option<crate::formation::Formation>,
+    formation: Option<Formation>,
     formation_error: FormationError,
 }
 
@@ -187,7 +186,7 @@ impl Simulation {
         );
         let t1 = self.planner.time_s();
         self.metrics.observe_moving(&self.previous, &self.positions, t0, t1, self.planner.moving_obstacles());
-        self.formation_error.observe(&self.planner, &self.positions);
+        self.formation_error.observe(self.planner.departed_s().is_some(), self.planner.goals(), &self.positions);
         if let Record::Every(k) = self.options.record
             && self.step.is_multiple_of(k.max(1))
         {

@@ -74,7 +74,7 @@ impl Simulation {
             .collect();
         let mut report = self.swarm_report(termination, drones, shortened.iter().all(|s| s.keeps_buffer));
         if let Some(f) = &self.formation {
-            self.formation_error.finish(f, &self.planner, &self.positions);
+            self.formation_error.finish(f, goals, &self.positions);
             report.success &= self.planner.goals_settled();
             report.assignment = Some(
                 f.members
@@ -124,7 +124,9 @@ impl Simulation {
                 shortened
                     .get(i)
                     .filter(|s| {
-                        s.keeps_buffer && self.clear_of_moving_obstacles(&s.points) && !self.in_moving_formation(i)
+                        s.keeps_buffer
+                            && self.clear_of_moving_obstacles(&s.points)
+                            && !self.formation.as_ref().is_some_and(|f| f.moves_drone(i))
                     })
                     .map(|s| s.points.clone())
             })
@@ -136,12 +138,6 @@ impl Simulation {
             reach: params.influence_distance + 2.0 * params.safety_radius,
         };
         time_swarm(&via_points, &flown, self.metrics.min_separation, limits)
-    }
-
-    /// A drone of a moving formation keeps its flown timing: it follows the leader, and retimed
-    /// alone it would leave its slot.
-    fn in_moving_formation(&self, i: usize) -> bool {
-        self.formation.as_ref().is_some_and(|f| f.is_moving() && f.members.iter().any(|m| m.drone == i))
     }
 
     /// Whether a shortened path keeps the shortcut buffer from everything the moving obstacles

@@ -5,9 +5,8 @@
 //! samples and their maximum. A formation without a route never leaves; its error is taken at
 //! the end of the flight (the members' final distances from their slots).
 
-use crate::formation::Formation;
+use super::Formation;
 use crate::math::{Real, Vec3};
-use crate::planner::Planner;
 
 /// Accumulated formation error.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -28,12 +27,12 @@ impl FormationError {
         self.max = self.max.max(d);
     }
 
-    /// Samples the members' distances from their slots after a step, once the leader is off.
-    pub fn observe(&mut self, planner: &Planner, positions: &[Vec3]) {
-        if planner.departed_s().is_none() {
+    /// Samples the members' distances from their slots (`goals`) after a step, once the
+    /// leader has `departed`.
+    pub fn observe(&mut self, departed: bool, goals: &[Vec3], positions: &[Vec3]) {
+        if !departed {
             return;
         }
-        let goals = planner.goals();
         let members = std::mem::take(&mut self.members);
         for &i in &members {
             self.add(positions[i].distance(goals[i]));
@@ -42,12 +41,11 @@ impl FormationError {
     }
 
     /// Takes the final sample of a formation that never left (no route, or it never formed up).
-    pub fn finish(&mut self, formation: &Formation, planner: &Planner, positions: &[Vec3]) {
+    pub fn finish(&mut self, formation: &Formation, goals: &[Vec3], positions: &[Vec3]) {
         if self.members.is_empty() && self.samples == 0 {
             self.members = formation.members.iter().map(|m| m.drone).collect();
         }
         if self.samples == 0 {
-            let goals = planner.goals();
             for m in &formation.members {
                 self.add(positions[m.drone].distance(goals[m.drone]));
             }
