@@ -1,0 +1,139 @@
+//! The planner's unit tests: the indexed neighbour search against all pairs.
+
+use super::*;
+use crate::field::RepulsiveSource;
+use crate::geometry::{Shape, Sphere};
+use crate::obstacle::MovingSnapshot;
+use crate::params::Method;
+use crate::spatial::NearList;
+use crate::spatial::oracle_tests::crossing_scene;
+
+/// The sources of every drone through both neighbour searches.
+fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, RepulsiveSource)>; 2]> {
+    let planner = Planner::with_index(scenario, IndexKind::Grid);
+    let mut lists = planner.lists.clone();
+    lists.update(positions);
+    let velocities = vec![Vec3::ZERO; positions.len()];
+    let still = MovingSnapshot::default();
+    let ctx = |neighbours| StepContext {
+        params: &planner.params,
+        field: &planner.field,
+        kinematics: &planner.kinematics,
+        obstacles: planner.obstacles.static_obstacles(),
+        neighbours,
+        goals: &planner.goals,
+        moving: &still,
+        positions,
+        velocities: &velocities,
+    };
+    let oracle = ctx(Neighbours::AllPairs);
+    let indexed = ctx(Neighbours::Indexed { lists: &lists, obstacles: &planner.obstacle_index });
+    (0..positions.len())
+        .map(|i| {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            oracle.gather_sources(i, &mut NearList::default(), &mut a);
+            indexed.gather_sources(i, &mut NearList::default(), &mut b);
+            [a, b]
+        })
+        .collect()
+}
+
+#[test]
+fn index_finds_the_same_pairs_and_forces_as_all_pairs() {
+    for seed in 0..4 {
+        let scenario = crossing_scene(260, 80, seed, Method::Modified);
+        // Random positions through the scene, not only the lattice starts.
+        let mut rng = crate::rng::DroneRng::new(seed, 99);
+        let positions: Vec<Vec3> = scenario
+            .drones
+            .iter()
+            .map(|d| {
+                let t = rng.uniform();
+                let jitter = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform());
+                d.start.lerp(d.goal, t) + jitter
+            })
+            .collect();
+        let field = FieldParams::from_params(&scenario.params);
+        let mut pairs = 0;
+        for (i, [oracle, indexed]) in sources_both_ways(&scenario, &positions).into_iter().enumerate() {
+            let tags = |s: &[(u32, RepulsiveSource)]| s.iter().map(|&(t, _)| t).collect::<Vec<_>>();
+            assert_eq!(tags(&indexed), tags(&oracle), "drone {i}: interacting pairs differ");
+            pairs += oracle.len();
+            let force = |s: &[(u32, RepulsiveSource)]| {
+                field.total_force(positions[i], scenario.drones[i].goal, s.iter().map(|&(_, s)| s))
+            };
+            let (fo, fi) = (force(&oracle), force(&indexed));
+            assert!((fo - fi).length() <= 1e-12 * fo.length().max(1.0), "drone {i}: {fo} vs {fi}");
+        }
+        assert!(pairs > 1000, "the scene must exercise the search ({pairs} pairs)");
+    }
+}
+
+#[test]
+fn moved_obstacles_are_seen_through_the_index() {
+    let scenario = crossing_scene(300, 40, 11, Method::Escape);
+    let mut grid = Planner::with_index(&scenario, IndexKind::Grid);
+    let mut oracle = Planner::with_index(&scenario, IndexKind::None);
+    let mut positions: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();
+    let mut velocities = vec![Vec3::ZERO; positions.len()];
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for step in 0..30 {
+        // Every obstacle drifts, so cached lists and the hierarchy must follow.
+        let shift = Vec3::new(0.3, -0.2, 0.1) * f64::from(step);
+        let moved: Vec<Obstacle> = scenario
+            .obstacles
+            .iter()
+            .map(|o| {
+                let b = o.shape.aabb();
+                let radius = 0.5 * (b.max.x - b.min.x);
+                Obstacle { shape: Shape::Sphere(Sphere { center: o.shape.center() + shift, radius }), motion: None }
+            })
+            .collect();
+        grid.set_obstacles(moved.clone()).unwrap();
+        oracle.set_obstacles(moved).unwrap();
+        grid.command(&positions, &velocities, &mut a).unwrap();
+        oracle.command(&positions, &velocities, &mut b).unwrap();
+        assert_eq!(a, b, "step {step}");
+        for ((p, v), c) in positions.iter_mut().zip(&mut velocities).zip(&a) {
+            *v = *c;
+            *p += *c * scenario.params.dt;
+        }
+    }
+    assert!(grid.interactions() > 0 && grid.interactions() == oracle.interactions());
+}
+
+#[test]
+fn every_sphere_within_rho0_is_found_whatever_its_size() {
+    let mut scenario = crossing_scene(1, 0, 5, Method::Modified);
+    let rho0 = scenario.params.influence_distance;
+    let r = scenario.params.safety_radius;
+    // Spheres from 1e-4 to 1e5 in radius, with surfaces at clearances just inside and just
+    // outside rho0 of the query points, in every direction.
+    let mut rng = crate::rng::DroneRng::new(5, 7);
+    let mut spheres = Vec::new();
+    for k in 0..600 {
+        let radius = 10f64.powf(-4.0 + 9.0 * rng.uniform());
+        let axis = Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, 0.3).normalize();
+        let dir = rng.orthogonal_unit(axis);
+        let clearance = if k % 2 == 0 { rho0 * rng.uniform() } else { rho0 * (1.0 + 1e-9 + rng.uniform()) };
+        spheres.push(Sphere { center: dir * (radius + r + clearance), radius });
+    }
+    scenario.obstacles = spheres.iter().map(|&s| Obstacle { shape: Shape::Sphere(s), motion: None }).collect();
+    let queries: Vec<Vec3> = (0..40).map(|k| Vec3::new(0.01 * f64::from(k), 0.0, 0.0)).collect();
+    let planner = Planner::with_index(&scenario, IndexKind::Grid);
+    for &p in &queries {
+        let mut found = Vec::new();
+        planner.obstacle_index.for_each_within(p, rho0 + r, |j| {
+            if spheres[j].distance(p).distance - r <= rho0 {
+                found.push(j);
+            }
+        });
+        found.sort_unstable();
+        let expected: Vec<usize> =
+            (0..spheres.len()).filter(|&j| spheres[j].distance(p).distance - r <= rho0).collect();
+        assert!(
+            expected.iter().any(|&j| spheres[j].radius > 1e4) && expected.iter().any(|&j| spheres[j].radius < 1e-3)
+        );
+        assert_eq!(found, expected);
+    }
+}
