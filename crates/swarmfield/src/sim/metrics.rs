@@ -30,15 +30,63 @@
 
 use crate::math::{Real, Vec3, closest_approach};
 use crate::obstacle::{Obstacle, StepMotion};
+use crate::params::PlannerParams;
 use crate::planner::PARALLEL_MIN_DRONES;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
 /// Displacements shorter than this (world units) do not count for reversals.
 const MIN_MOVE: Real = 1e-9;
 
-/// Per-drone state that is not reported.
+/// One drone's reported metrics.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DroneMetrics {
+    /// Flown length (world units).
+    pub path_length: Real,
+    /// Minimum obstacle clearance (world units; `None`: no obstacle ever in reach).
+    pub min_clearance: Option<Real>,
+    /// Direction reversals.
+    pub reversals: u32,
+    /// First step (1-based count of steps flown) at which the drone was within tolerance.
+    pub first_reached: Option<usize>,
+}
+
+/// What the metrics take from the planner parameters (world units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricsConfig {
+    /// Safety radius `r_safe`: a drone is a ball of this radius.
+    pub safety_radius: Real,
+    /// Goal tolerance: a drone within it of its goal has arrived.
+    pub goal_tolerance: Real,
+    /// Influence distance `rho0`.
+    pub influence_distance: Real,
+    /// Longest step a drone can fly, `v_max dt`.
+    pub max_step: Real,
+}
+
+impl MetricsConfig {
+    /// The configuration of a plan with `params`.
+    ///
+    /// ```
+    /// use swarmfield::PlannerParams;
+    /// use swarmfield::sim::MetricsConfig;
+    /// let c = MetricsConfig::from_params(&PlannerParams::default());
+    /// assert_eq!((c.safety_radius, c.max_step), (0.5, 2.0 * 0.05));
+    /// ```
+    #[must_use]
+    pub fn from_params(params: &PlannerParams) -> Self {
+        Self {
+            safety_radius: params.safety_radius,
+            goal_tolerance: params.goal_tolerance,
+            influence_distance: params.influence_distance,
+            max_step: params.max_speed * params.dt,
+        }
+    }
+}
+
+/// Per-drone state: the reported metrics and the bookkeeping behind them.
 #[derive(Clone, Debug, Default)]
 struct DroneState {
+    metrics: DroneMetrics,
     last_move: Vec3,
     /// Obstacles in contact with this drone, sorted.
     obstacle_contacts: Vec<u32>,
@@ -58,14 +106,6 @@ pub struct MetricsAccumulator {
     goal_tolerance: Real,
     obstacle_reach: Real,
     pair_reach: Real,
-    /// Flown length per drone.
-    pub path_length: Vec<Real>,
-    /// Minimum obstacle clearance per drone.
-    pub min_clearance: Vec<Option<Real>>,
-    /// Reversals per drone.
-    pub reversals: Vec<u32>,
-    /// First step (1-based count of steps flown) at which each drone was within tolerance.
-    pub first_reached: Vec<Option<usize>>,
     /// Minimum centre separation over all pairs in reach.
     pub min_separation: Option<Real>,
     /// Collision episodes.
@@ -102,15 +142,6 @@ fn min_total(a: Option<Real>, b: Option<Real>) -> Option<Real> {
     }
 }
 
-/// One drone's mutable slots.
-struct DroneSlot<'a> {
-    path_length: &'a mut Real,
-    min_clearance: &'a mut Option<Real>,
-    reversals: &'a mut u32,
-    first_reached: &'a mut Option<usize>,
-    state: &'a mut DroneState,
-}
-
 /// Read-only inputs of one step.
 struct StepInputs<'a> {
     steps_done: usize,
@@ -129,21 +160,21 @@ struct StepInputs<'a> {
 }
 
 impl StepInputs<'_> {
-    fn observe_drone(&self, i: usize, slot: DroneSlot<'_>) -> Tally {
+    fn observe_drone(&self, i: usize, state: &mut DroneState) -> Tally {
         let (old, new) = (self.old, self.new);
         let step = new[i] - old[i];
         let len = step.length();
-        *slot.path_length += len;
-        let state = slot.state;
+        let slot = &mut state.metrics;
+        slot.path_length += len;
         let outside_goal = new[i].distance(self.goals[i]) > self.goal_tolerance;
         if outside_goal && len > MIN_MOVE && state.last_move.length() > MIN_MOVE && step.dot(state.last_move) < 0.0 {
-            *slot.reversals += 1;
+            slot.reversals += 1;
         }
         if len > MIN_MOVE {
             state.last_move = step;
         }
         if !outside_goal && slot.first_reached.is_none() {
-            *slot.first_reached = Some(self.steps_done);
+            slot.first_reached = Some(self.steps_done);
         }
         let mut tally = Tally::default();
 
@@ -154,7 +185,7 @@ impl StepInputs<'_> {
         let scale = early_out_scale(old[i], new[i], self.obstacle_reach);
         let mut observe_obstacle = |j: u32, start: Real| {
             let bound = start - len - scale;
-            if let Some(m) = *slot.min_clearance
+            if let Some(m) = slot.min_clearance
                 && bound > m.max(0.0)
             {
                 if !state.obstacle_contacts.is_empty() {
@@ -163,7 +194,7 @@ impl StepInputs<'_> {
                 return;
             }
             let clearance = self.obstacles[j as usize].shape.segment_distance(old[i], new[i]) - self.safety_radius;
-            *slot.min_clearance = Some(slot.min_clearance.map_or(clearance, |m| m.min(clearance)));
+            slot.min_clearance = Some(slot.min_clearance.map_or(clearance, |m| m.min(clearance)));
             tally.collisions += usize::from(set_contact(&mut state.obstacle_contacts, j, clearance < 0.0));
         };
         let start_clearance = |j: usize| self.obstacles[j].shape.distance(old[i]).distance - self.safety_radius;
@@ -243,12 +274,6 @@ impl StepInputs<'_> {
     }
 }
 
-type SlotRefs<'a> = ((((&'a mut Real, &'a mut Option<Real>), &'a mut u32), &'a mut Option<usize>), &'a mut DroneState);
-
-fn to_slot(((((path_length, min_clearance), reversals), first_reached), state): SlotRefs<'_>) -> DroneSlot<'_> {
-    DroneSlot { path_length, min_clearance, reversals, first_reached, state }
-}
-
 /// Safety margin of the metrics' early-outs (world units): far above the rounding error of the
 /// distances compared (a few ulps of the coordinates involved), so a skipped exact value is
 /// always strictly above the minimum it would have been compared with.
@@ -272,20 +297,17 @@ fn set_contact(contacts: &mut Vec<u32>, j: u32, in_contact: bool) -> bool {
 }
 
 impl MetricsAccumulator {
-    /// Metrics for `n` drones with the given radii and reach, finding pairs in reach with the
-    /// default index ([`IndexKind::Grid`]).
+    /// Metrics for `n` drones under `config`, finding pairs in reach with the default index
+    /// ([`IndexKind::Grid`]).
     #[must_use]
-    pub fn new(n: usize, safety_radius: Real, goal_tolerance: Real, influence_distance: Real, max_step: Real) -> Self {
+    pub fn new(n: usize, config: MetricsConfig) -> Self {
+        let MetricsConfig { safety_radius, goal_tolerance, influence_distance, max_step } = config;
         let pair_reach = influence_distance + 2.0 * safety_radius + 2.0 * max_step;
         Self {
             safety_radius,
             goal_tolerance,
             obstacle_reach: influence_distance + max_step,
             pair_reach,
-            path_length: vec![0.0; n],
-            min_clearance: vec![None; n],
-            reversals: vec![0; n],
-            first_reached: vec![None; n],
             min_separation: None,
             collisions: 0,
             state: vec![DroneState::default(); n],
@@ -298,10 +320,11 @@ impl MetricsAccumulator {
     /// The same metrics with pairs in reach found by `index` (identical results either way).
     ///
     /// ```
-    /// use swarmfield::sim::MetricsAccumulator;
+    /// use swarmfield::sim::{MetricsAccumulator, MetricsConfig};
     /// use swarmfield::spatial::IndexKind;
     /// use swarmfield::math::Vec3;
-    /// let mut m = MetricsAccumulator::new(2, 0.5, 0.1, 3.0, 0.1).with_index(IndexKind::None);
+    /// let config = MetricsConfig { safety_radius: 0.5, goal_tolerance: 0.1, influence_distance: 3.0, max_step: 0.1 };
+    /// let mut m = MetricsAccumulator::new(2, config).with_index(IndexKind::None);
     /// let old = [Vec3::ZERO, Vec3::X * 2.0];
     /// let new = [Vec3::X * 0.5, Vec3::X * 1.2];
     /// m.observe(1, &old, &new, &[Vec3::X * 9.0; 2], &[]);
@@ -312,6 +335,17 @@ impl MetricsAccumulator {
         self.index = index;
         self.obstacle_index = None;
         self
+    }
+
+    /// Each drone's metrics so far, in drone order.
+    pub fn drones(&self) -> impl ExactSizeIterator<Item = &DroneMetrics> + '_ {
+        self.state.iter().map(|s| &s.metrics)
+    }
+
+    /// Drone `i`'s metrics so far.
+    #[must_use]
+    pub fn drone(&self, i: usize) -> &DroneMetrics {
+        &self.state[i].metrics
     }
 
     /// Accounts for one step from `old` to `new` positions; `steps_done` counts steps including
@@ -370,30 +404,20 @@ impl MetricsAccumulator {
             #[cfg(feature = "parallel")]
             {
                 use rayon::prelude::*;
-                self.path_length
+                self.state
                     .par_iter_mut()
-                    .zip(&mut self.min_clearance)
-                    .zip(&mut self.reversals)
-                    .zip(&mut self.first_reached)
-                    .zip(&mut self.state)
-                    .map(to_slot)
                     .enumerate()
                     .with_min_len(64)
-                    .map(|(i, slot)| inputs.observe_drone(i, slot))
+                    .map(|(i, state)| inputs.observe_drone(i, state))
                     .reduce(Tally::default, Tally::merge)
             }
             #[cfg(not(feature = "parallel"))]
             Tally::default()
         } else {
-            self.path_length
+            self.state
                 .iter_mut()
-                .zip(&mut self.min_clearance)
-                .zip(&mut self.reversals)
-                .zip(&mut self.first_reached)
-                .zip(&mut self.state)
-                .map(to_slot)
                 .enumerate()
-                .fold(Tally::default(), |t, (i, slot)| t.merge(inputs.observe_drone(i, slot)))
+                .fold(Tally::default(), |t, (i, state)| t.merge(inputs.observe_drone(i, state)))
         };
         self.collisions += tally.collisions;
         self.min_separation = min_total(self.min_separation, tally.min_separation);
@@ -418,13 +442,14 @@ impl MetricsAccumulator {
         }
         for i in 0..new.len() {
             for &(j, o, step) in &moving {
-                let contacts = &mut self.state[i].moving_contacts;
+                let state = &mut self.state[i];
+                let contacts = &mut state.moving_contacts;
                 if step.start.distance(old[i]).distance - self.safety_radius > self.obstacle_reach + step.travel {
                     set_contact(contacts, j as u32, false);
                     continue;
                 }
                 let clearance = o.step_clearance(old[i], new[i], t0, t1) - self.safety_radius;
-                let slot = &mut self.min_clearance[i];
+                let slot = &mut state.metrics.min_clearance;
                 *slot = Some(slot.map_or(clearance, |m| m.min(clearance)));
                 if set_contact(contacts, j as u32, clearance < 0.0) {
                     self.collisions += 1;
@@ -435,7 +460,7 @@ impl MetricsAccumulator {
 
     /// Records the clearance of drone `i` to obstacle `j` over a step.
     pub fn record_clearance(&mut self, i: usize, j: usize, clearance: Real) {
-        let slot = &mut self.min_clearance[i];
+        let slot = &mut self.state[i].metrics.min_clearance;
         *slot = Some(slot.map_or(clearance, |m| m.min(clearance)));
         if set_contact(&mut self.state[i].obstacle_contacts, j as u32, clearance < 0.0) {
             self.collisions += 1;
@@ -454,12 +479,12 @@ impl MetricsAccumulator {
     pub fn observe_start(&mut self, positions: &[Vec3], goals: &[Vec3], obstacles: &[Obstacle]) {
         for (i, p) in positions.iter().enumerate() {
             if p.distance(goals[i]) <= self.goal_tolerance {
-                self.first_reached[i] = Some(0);
+                self.state[i].metrics.first_reached = Some(0);
             }
         }
         self.observe(0, positions, positions, goals, obstacles);
-        for l in &mut self.path_length {
-            *l = 0.0;
+        for s in &mut self.state {
+            s.metrics.path_length = 0.0;
         }
     }
 }
@@ -543,7 +568,8 @@ mod tests {
             (0..80).map(|_| (0..n).map(|_| (point(1.0) - Vec3::splat(0.5)) * 0.4).collect()).collect();
         let goals = vec![Vec3::splat(1e3); n];
         for index in [IndexKind::Grid, IndexKind::None] {
-            let mut m = MetricsAccumulator::new(n, r, 0.1, rho0, max_step).with_index(index);
+            let config = MetricsConfig { safety_radius: r, goal_tolerance: 0.1, influence_distance: rho0, max_step };
+            let mut m = MetricsAccumulator::new(n, config).with_index(index);
             let mut reference = Reference {
                 min_separation: None,
                 min_clearance: vec![None; n],
@@ -558,7 +584,8 @@ mod tests {
                 reference.observe(&positions, &new, &obstacles, r, m.obstacle_reach, m.pair_reach);
                 assert_eq!(m.min_separation.map(Real::to_bits), reference.min_separation.map(Real::to_bits));
                 let bits = |v: &[Option<Real>]| v.iter().map(|c| c.map(Real::to_bits)).collect::<Vec<_>>();
-                assert_eq!(bits(&m.min_clearance), bits(&reference.min_clearance));
+                let clearances: Vec<Option<Real>> = m.drones().map(|d| d.min_clearance).collect();
+                assert_eq!(bits(&clearances), bits(&reference.min_clearance));
                 assert_eq!(m.collisions, reference.collisions);
                 positions = new;
             }

@@ -18,7 +18,7 @@ mod metrics;
 mod outcome;
 mod trajectory;
 
-pub use metrics::MetricsAccumulator;
+pub use metrics::{DroneMetrics, MetricsAccumulator, MetricsConfig};
 pub use outcome::PlanOutcome;
 pub use trajectory::{Frame, Record, Trajectory};
 
@@ -103,9 +103,7 @@ impl Simulation {
         let p = scenario.params;
         let positions: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();
         let n = positions.len();
-        let mut metrics =
-            MetricsAccumulator::new(n, p.safety_radius, p.goal_tolerance, p.influence_distance, p.max_speed * p.dt)
-                .with_index(options.index);
+        let mut metrics = MetricsAccumulator::new(n, MetricsConfig::from_params(&p)).with_index(options.index);
         metrics.observe_start(&positions, planner.goals(), planner.obstacles());
         metrics.observe_moving(&positions, &positions, 0.0, 0.0, planner.moving_obstacles());
         let mut sim = Self {

@@ -56,17 +56,18 @@ impl Simulation {
         let drones: Vec<DroneReport> = (0..self.positions.len())
             .map(|i| {
                 let final_distance = self.positions[i].distance(goals[i]);
+                let metrics = m.drone(i);
                 DroneReport {
                     id: self.ids[i].clone(),
                     reached: final_distance <= params.goal_tolerance,
                     final_distance,
-                    path_length: m.path_length[i],
-                    optimized_length: shortened.get(i).map_or(m.path_length[i], |s| s.length),
+                    path_length: metrics.path_length,
+                    optimized_length: shortened.get(i).map_or(metrics.path_length, |s| s.length),
                     straight_line_length: self.straight[i],
                     escapes: escapes[i],
-                    min_clearance: m.min_clearance[i],
-                    reversals: m.reversals[i],
-                    reached_time_s: m.first_reached[i].map(|s| s as f64 * params.dt),
+                    min_clearance: metrics.min_clearance,
+                    reversals: metrics.reversals,
+                    reached_time_s: metrics.first_reached.map(|s| s as f64 * params.dt),
                     trajectory_source: None,
                     trajectory_start_delay_s: None,
                 }
@@ -83,7 +84,7 @@ impl Simulation {
                         id: self.ids[mb.drone].clone(),
                         slot: mb.slot,
                         goal: goals[mb.drone].to_array(),
-                        reached_time_s: m.first_reached[mb.drone].map(|s| s as f64 * params.dt),
+                        reached_time_s: m.drone(mb.drone).first_reached.map(|s| s as f64 * params.dt),
                     })
                     .collect(),
             );
