@@ -3,6 +3,7 @@
 use super::{check_figures, load_scenario, parse_index, parse_method, write_figures};
 use crate::cli::RunArgs;
 use crate::exit::{self, Failure};
+use crate::progress::RunProgress;
 use crate::{output, table, viz};
 use swarmfield::sim::Record;
 use swarmfield::{SimOptions, Simulation};
@@ -24,7 +25,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             .map_err(Failure::input)?;
     }
     let options = SimOptions { record, index: parse_index(&args.index)? };
-    let outcome = Simulation::new(&scenario, options).run();
+    let outcome = Simulation::new(&scenario, options).run_with(&mut RunProgress::new(!args.json));
     if let Some(dir) = &args.out {
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;
     }

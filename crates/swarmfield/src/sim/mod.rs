@@ -15,12 +15,14 @@
 //! ```
 
 mod metrics;
+mod observer;
 mod outcome;
 mod trajectory;
 
 pub use metrics::{DroneMetrics, MetricsAccumulator, MetricsConfig};
+pub use observer::{Observer, StepView};
 pub use outcome::PlanOutcome;
-pub use trajectory::{Frame, Record, Trajectory};
+pub use trajectory::{Frame, Record, Recorder, Trajectory};
 
 use crate::formation::{Formation, FormationError};
 use crate::math::Vec3;
@@ -66,14 +68,6 @@ impl Default for SimOptions {
     }
 }
 
-/// Hooks into a running simulation (progress bars, streaming writers).
-pub trait Observer {
-    /// Called after every step with the new state.
-    fn on_step(&mut self, _step: usize, _time_s: f64, _positions: &[Vec3], _velocities: &[Vec3]) {}
-}
-
-impl Observer for () {}
-
 /// A running simulation.
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -86,7 +80,7 @@ pub struct Simulation {
     previous: Vec<Vec3>,
     commands: Vec<Vec3>,
     metrics: MetricsAccumulator,
-    trajectory: Trajectory,
+    recorder: Recorder,
     step: usize,
     termination: Option<TerminationReason>,
     straight: Vec<f64>,
@@ -114,7 +108,7 @@ impl Simulation {
             previous: positions.clone(),
             commands: Vec::with_capacity(n),
             metrics,
-            trajectory: Trajectory::default(),
+            recorder: Recorder::new(options.record),
             step: 0,
             termination: None,
             straight: scenario.drones.iter().map(|d| d.start.distance(d.goal)).collect(),
@@ -124,9 +118,7 @@ impl Simulation {
             positions,
             planner,
         };
-        if sim.options.record != Record::None {
-            sim.record_frame();
-        }
+        sim.record();
         sim.termination = sim.check_termination();
         sim
     }
@@ -185,11 +177,7 @@ impl Simulation {
         let t1 = self.planner.time_s();
         self.metrics.observe_moving(&self.previous, &self.positions, t0, t1, self.planner.moving_obstacles());
         self.formation_error.observe(self.planner.departed_s().is_some(), self.planner.goals(), &self.positions);
-        if let Record::Every(k) = self.options.record
-            && self.step.is_multiple_of(k.max(1))
-        {
-            self.record_frame();
-        }
+        self.record();
         self.termination = self.check_termination();
         self.termination
     }
@@ -200,14 +188,31 @@ impl Simulation {
         self.run_with(&mut ())
     }
 
-    /// Runs to termination, calling `observer` after every step.
+    /// Runs to termination, showing `observer` the current state, the state after every step
+    /// and the end.
     #[must_use]
     pub fn run_with(mut self, observer: &mut dyn Observer) -> PlanOutcome {
-        let dt = self.planner.params().dt;
-        while self.step().is_none() {
-            observer.on_step(self.step, self.step as f64 * dt, &self.positions, &self.velocities);
-        }
+        observer.observe(&self.view());
+        let reason = loop {
+            let stopped = self.step();
+            observer.observe(&self.view());
+            if let Some(reason) = stopped {
+                break reason;
+            }
+        };
+        observer.finished(&self.view(), reason);
         self.finish()
+    }
+
+    /// The current state, as observers see it.
+    #[must_use]
+    pub fn view(&self) -> StepView<'_> {
+        view_of(&self.planner, self.step, &self.positions, &self.velocities)
+    }
+
+    /// Shows the recorder the current state.
+    fn record(&mut self) {
+        self.recorder.observe(&view_of(&self.planner, self.step, &self.positions, &self.velocities));
     }
 
     fn check_termination(&self) -> Option<TerminationReason> {
@@ -223,18 +228,13 @@ impl Simulation {
             None
         }
     }
+}
 
-    fn record_frame(&mut self) {
-        if self.trajectory.frames.last().is_some_and(|f| f.step == self.step) {
-            return;
-        }
-        self.trajectory.frames.push(Frame {
-            time_s: self.step as f64 * self.planner.params().dt,
-            step: self.step,
-            positions: self.positions.clone(),
-            velocities: self.velocities.clone(),
-        });
-    }
+/// The state after `step` steps, borrowed field by field (so that the recorder, another field,
+/// can be fed it).
+fn view_of<'a>(planner: &Planner, step: usize, positions: &'a [Vec3], velocities: &'a [Vec3]) -> StepView<'a> {
+    let params = planner.params();
+    StepView { step, max_steps: params.max_steps, time_s: step as f64 * params.dt, positions, velocities }
 }
 
 /// Plans the scenario with its own method, recording every step.

@@ -1,12 +1,13 @@
 //! The end of a simulation: the shortcut of the flown paths, the timed trajectories, and the
 //! [`RunReport`] filled from the metrics.
 
-use super::{Simulation, TerminationReason, Trajectory};
+use super::{Simulation, TerminationReason, Trajectory, view_of};
 use crate::math::{Real, Vec3};
 use crate::obstacle::path_clear_of_sweeps;
 use crate::planner::EscapeEvent;
 use crate::report::{DroneReport, RunReport, SlotReport};
 use crate::shortcut::{Shortcut, shortcut};
+use crate::sim::Observer;
 use crate::sim::Record;
 use crate::timing::{TimedSwarm, TimedTrajectory, TimingLimits, time_swarm};
 use serde::Serialize;
@@ -32,16 +33,15 @@ impl Simulation {
     #[must_use]
     pub fn finish(mut self) -> PlanOutcome {
         let termination = self.termination.unwrap_or(TerminationReason::MaxSteps);
-        if self.options.record != Record::None {
-            self.record_frame();
-        }
+        self.recorder.finished(&view_of(&self.planner, self.step, &self.positions, &self.velocities), termination);
+        let trajectory = self.recorder.trajectory();
         let params = *self.planner.params();
         let goals = self.planner.goals();
         let shortened: Vec<Shortcut> = if params.method.shortcuts() && self.options.record != Record::None {
             (0..self.positions.len())
                 .map(|i| {
                     shortcut(
-                        &self.trajectory.path(i),
+                        &trajectory.path(i),
                         self.planner.all_obstacles(),
                         params.safety_radius,
                         params.shortcut_buffer,
@@ -106,7 +106,7 @@ impl Simulation {
         }
         PlanOutcome {
             report,
-            trajectory: self.trajectory,
+            trajectory: self.recorder.into_trajectory(),
             shortened,
             escapes: self.planner.escape_events().to_vec(),
             timed,
@@ -117,9 +117,10 @@ impl Simulation {
     /// resolves conflicts between drones ([`crate::timing`]).
     fn time_trajectories(&self, shortened: &[Shortcut]) -> TimedSwarm {
         let params = self.planner.params();
-        let times: Vec<f64> = self.trajectory.frames.iter().map(|f| f.time_s).collect();
+        let trajectory = self.recorder.trajectory();
+        let times: Vec<f64> = trajectory.frames.iter().map(|f| f.time_s).collect();
         let flown: Vec<TimedTrajectory> =
-            (0..self.positions.len()).map(|i| TimedTrajectory::flown(&times, &self.trajectory.path(i))).collect();
+            (0..self.positions.len()).map(|i| TimedTrajectory::flown(&times, &trajectory.path(i))).collect();
         let via_points: Vec<Option<Vec<Vec3>>> = (0..self.positions.len())
             .map(|i| {
                 shortened
