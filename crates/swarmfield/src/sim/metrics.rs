@@ -31,6 +31,7 @@
 use crate::math::{Real, Vec3, closest_approach};
 use crate::obstacle::{Obstacle, StepMotion};
 use crate::params::PlannerParams;
+#[cfg(feature = "parallel")]
 use crate::planner::PARALLEL_MIN_DRONES;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
@@ -160,6 +161,24 @@ struct StepInputs<'a> {
 }
 
 impl StepInputs<'_> {
+    /// Every drone's part of the step, combined: in parallel from
+    /// [`PARALLEL_MIN_DRONES`](crate::planner::PARALLEL_MIN_DRONES)
+    /// drones on (with the `parallel` feature), in index order below; the combination is
+    /// order-independent, so both give the same figures.
+    fn observe_all(&self, states: &mut [DroneState]) -> Tally {
+        #[cfg(feature = "parallel")]
+        if states.len() >= PARALLEL_MIN_DRONES {
+            use rayon::prelude::*;
+            return states
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(64)
+                .map(|(i, state)| self.observe_drone(i, state))
+                .reduce(Tally::default, Tally::merge);
+        }
+        states.iter_mut().enumerate().fold(Tally::default(), |t, (i, state)| t.merge(self.observe_drone(i, state)))
+    }
+
     fn observe_drone(&self, i: usize, state: &mut DroneState) -> Tally {
         let (old, new) = (self.old, self.new);
         let step = new[i] - old[i];
@@ -366,7 +385,6 @@ impl MetricsAccumulator {
         obstacles: &[Obstacle],
         shared: Option<&NeighbourLists>,
     ) {
-        let n = new.len();
         let index = match self.index {
             IndexKind::None => None,
             IndexKind::Grid => {
@@ -396,29 +414,7 @@ impl MetricsAccumulator {
             pair_reach: self.pair_reach,
             min_separation: self.min_separation,
         };
-        #[cfg(feature = "parallel")]
-        let parallel = n >= PARALLEL_MIN_DRONES;
-        #[cfg(not(feature = "parallel"))]
-        let parallel = false;
-        let tally = if parallel {
-            #[cfg(feature = "parallel")]
-            {
-                use rayon::prelude::*;
-                self.state
-                    .par_iter_mut()
-                    .enumerate()
-                    .with_min_len(64)
-                    .map(|(i, state)| inputs.observe_drone(i, state))
-                    .reduce(Tally::default, Tally::merge)
-            }
-            #[cfg(not(feature = "parallel"))]
-            Tally::default()
-        } else {
-            self.state
-                .iter_mut()
-                .enumerate()
-                .fold(Tally::default(), |t, (i, state)| t.merge(inputs.observe_drone(i, state)))
-        };
+        let tally = inputs.observe_all(&mut self.state);
         self.collisions += tally.collisions;
         self.min_separation = min_total(self.min_separation, tally.min_separation);
     }
