@@ -111,6 +111,7 @@ pub enum Error {
         rule: String,
     },
     /// A scene generator could not place a drone or an obstacle under its rules.
+    #[cfg(feature = "scenes")]
     #[error(
         "cannot place {what} #{placed} after {tries} tries: the scene is too dense for its volume (fewer drones or obstacles, smaller radii, or a larger --size)"
     )]

@@ -17,12 +17,23 @@
 //! ```
 //!
 //! The online API is [`Planner`]; the batch executor is [`Simulation`].
+//!
+//! ## Features
+//!
+//! - `parallel` (default): drones stepped in parallel with rayon, bit-identical to serial;
+//! - `scenes` (default): the scene generators ([`generate`]) and the synthetic benchmark swarm
+//!   ([`bench`]) used by `swarmfield gen`, `sweep` and `bench`, the benchmarks and the oracle
+//!   tests. They are fixtures for studies, not part of planning, so a lean build
+//!   (`default-features = false`) leaves them out.
 
+// The core's own oracle tests build their scenes on the benchmark swarm, in every build.
+#[cfg(any(test, feature = "scenes"))]
 pub mod bench;
 pub mod error;
 pub mod escape;
 pub mod field;
 pub mod formation;
+#[cfg(feature = "scenes")]
 pub mod generate;
 pub mod geometry;
 pub mod kinematics;

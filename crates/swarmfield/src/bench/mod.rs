@@ -9,6 +9,9 @@
 //! - peak memory: the process's peak resident set (`VmHWM` of `/proc/self/status`, Linux).
 //!
 //! The simulation keeps no trajectory ([`Record::None`]), so its memory is a constant per drone.
+//!
+//! Behind the `scenes` feature (on by default), with the scene generators
+//! ([`crate::generate`], which says why a feature): the lean core leaves both out.
 
 mod scene;
 

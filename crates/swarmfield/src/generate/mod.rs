@@ -1,6 +1,13 @@
 //! Scenario generators: families of random scenes for studies at scale (`swarmfield gen`,
 //! `swarmfield sweep`).
 //!
+//! Behind the `scenes` feature (on by default): a study fixture, not part of planning, so the
+//! lean core (`default-features = false`) leaves it out. A feature rather than a crate of its
+//! own because the core's oracle tests build their scenes on [`crate::bench`] (a crate that
+//! depends on the core cannot serve the core's unit tests: they would see a second copy of its
+//! types), and because the generators are a thin layer over the scenario model; they use only
+//! the core's public API, so moving them to a crate later is a matter of moving the files.
+//!
 //! Every family is a function of a seed and a few [`GenOptions`] and returns a
 //! [`ScenarioFile`] that is then validated by [`crate::Scenario::from_file`]. A scene depends
 //! only on `(family, seed, options)`: the random stream is a PCG generator seeded from those
