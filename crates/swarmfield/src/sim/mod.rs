@@ -14,11 +14,15 @@
 //! assert!(outcome.report.success);
 //! ```
 
+mod clock;
 mod metrics;
 mod observer;
 mod outcome;
+#[cfg(test)]
+mod tests;
 mod trajectory;
 
+pub use clock::StepClock;
 pub use metrics::{DroneMetrics, MetricsAccumulator, MetricsConfig};
 pub use observer::{Observer, StepView};
 pub use outcome::PlanOutcome;
@@ -82,6 +86,10 @@ pub struct Simulation {
     metrics: MetricsAccumulator,
     recorder: Recorder,
     step: usize,
+    /// The time of each step, for everything reported.
+    clock: StepClock,
+    /// The step at which a moving formation's leader set off.
+    departed_step: Option<usize>,
     termination: Option<TerminationReason>,
     straight: Vec<f64>,
     ids: Vec<String>,
@@ -110,6 +118,8 @@ impl Simulation {
             metrics,
             recorder: Recorder::new(options.record),
             step: 0,
+            clock: StepClock::new(p.dt),
+            departed_step: None,
             termination: None,
             straight: scenario.drones.iter().map(|d| d.start.distance(d.goal)).collect(),
             ids: scenario.drones.iter().map(|d| d.id.clone()).collect(),
@@ -118,7 +128,7 @@ impl Simulation {
             positions,
             planner,
         };
-        sim.record();
+        sim.record(None);
         sim.termination = sim.check_termination();
         sim
     }
@@ -159,6 +169,10 @@ impl Simulation {
             self.termination = Some(TerminationReason::MaxSteps);
             return self.termination;
         }
+        // The leader sets off at the time of the positions that command received.
+        if self.departed_step.is_none() && self.planner.departed_s().is_some() {
+            self.departed_step = Some(self.step);
+        }
         self.previous.copy_from_slice(&self.positions);
         for ((x, v), &cmd) in self.positions.iter_mut().zip(&mut self.velocities).zip(&self.commands) {
             *v = cmd;
@@ -177,7 +191,7 @@ impl Simulation {
         let t1 = self.planner.time_s();
         self.metrics.observe_moving(&self.previous, &self.positions, t0, t1, self.planner.moving_obstacles());
         self.formation_error.observe(self.planner.departed_s().is_some(), self.planner.goals(), &self.positions);
-        self.record();
+        self.record(None);
         self.termination = self.check_termination();
         self.termination
     }
@@ -207,12 +221,24 @@ impl Simulation {
     /// The current state, as observers see it.
     #[must_use]
     pub fn view(&self) -> StepView<'_> {
-        view_of(&self.planner, self.step, &self.positions, &self.velocities)
+        StepView {
+            step: self.step,
+            max_steps: self.planner.params().max_steps,
+            time_s: self.clock.time_s(self.step),
+            positions: &self.positions,
+            velocities: &self.velocities,
+        }
     }
 
-    /// Shows the recorder the current state.
-    fn record(&mut self) {
-        self.recorder.observe(&view_of(&self.planner, self.step, &self.positions, &self.velocities));
+    /// Shows the recorder the current state (taken out for the call: the view borrows the
+    /// whole simulation).
+    fn record(&mut self, end: Option<TerminationReason>) {
+        let mut recorder = std::mem::replace(&mut self.recorder, Recorder::new(Record::None));
+        match end {
+            None => recorder.observe(&self.view()),
+            Some(reason) => recorder.finished(&self.view(), reason),
+        }
+        self.recorder = recorder;
     }
 
     fn check_termination(&self) -> Option<TerminationReason> {
@@ -228,13 +254,6 @@ impl Simulation {
             None
         }
     }
-}
-
-/// The state after `step` steps, borrowed field by field (so that the recorder, another field,
-/// can be fed it).
-fn view_of<'a>(planner: &Planner, step: usize, positions: &'a [Vec3], velocities: &'a [Vec3]) -> StepView<'a> {
-    let params = planner.params();
-    StepView { step, max_steps: params.max_steps, time_s: step as f64 * params.dt, positions, velocities }
 }
 
 /// Plans the scenario with its own method, recording every step.

@@ -1,14 +1,12 @@
 //! The end of a simulation: the shortcut of the flown paths, the timed trajectories, and the
 //! [`RunReport`] filled from the metrics.
 
-use super::{Simulation, TerminationReason, Trajectory, view_of};
+use super::{Record, Simulation, TerminationReason, Trajectory};
 use crate::math::{Real, Vec3};
 use crate::obstacle::path_clear_of_sweeps;
 use crate::planner::EscapeEvent;
 use crate::report::{DroneReport, RunReport, SlotReport};
 use crate::shortcut::{Shortcut, shortcut};
-use crate::sim::Observer;
-use crate::sim::Record;
 use crate::timing::{TimedSwarm, TimedTrajectory, TimingLimits, time_swarm};
 use serde::Serialize;
 
@@ -33,7 +31,7 @@ impl Simulation {
     #[must_use]
     pub fn finish(mut self) -> PlanOutcome {
         let termination = self.termination.unwrap_or(TerminationReason::MaxSteps);
-        self.recorder.finished(&view_of(&self.planner, self.step, &self.positions, &self.velocities), termination);
+        self.record(Some(termination));
         let trajectory = self.recorder.trajectory();
         let params = *self.planner.params();
         let goals = self.planner.goals();
@@ -67,7 +65,7 @@ impl Simulation {
                     escapes: escapes[i],
                     min_clearance: metrics.min_clearance,
                     reversals: metrics.reversals,
-                    reached_time_s: metrics.first_reached.map(|s| s as f64 * params.dt),
+                    reached_time_s: metrics.first_reached.map(|s| self.clock.time_s(s)),
                     trajectory_source: None,
                     trajectory_start_delay_s: None,
                 }
@@ -84,13 +82,13 @@ impl Simulation {
                         id: self.ids[mb.drone].clone(),
                         slot: mb.slot,
                         goal: goals[mb.drone].to_array(),
-                        reached_time_s: m.drone(mb.drone).first_reached.map(|s| s as f64 * params.dt),
+                        reached_time_s: m.drone(mb.drone).first_reached.map(|s| self.clock.time_s(s)),
                     })
                     .collect(),
             );
             report.formation_error_rms = Some(self.formation_error.rms());
             report.formation_error_max = Some(self.formation_error.max);
-            report.leader_departed_s = self.planner.departed_s();
+            report.leader_departed_s = self.departed_step.map(|s| self.clock.time_s(s));
         }
         // The flown fallback must be the flight itself, which the metrics checked: only a
         // trajectory recorded at every step is.
@@ -166,7 +164,7 @@ impl Simulation {
             success: reached == drones.len() && metrics.collisions == 0,
             termination: termination.name().to_owned(),
             steps: self.step,
-            time_s: self.step as Real * params.dt,
+            time_s: self.clock.time_s(self.step),
             min_separation: metrics.min_separation,
             min_clearance,
             collisions: metrics.collisions,

@@ -1,0 +1,66 @@
+//! The reported times (issue 11).
+
+use crate::math::Real;
+use crate::params::Method;
+use crate::sim::{SimOptions, Simulation, StepClock};
+use crate::{PlanOutcome, Scenario};
+
+fn bundled(name: &str, method: Method) -> Scenario {
+    let path = format!("{}/../../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut s = Scenario::from_path(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    s.params.method = method;
+    s
+}
+
+/// Every time the outcome reports: the report's times and every frame's.
+fn reported_times(outcome: &PlanOutcome) -> Vec<Real> {
+    let r = &outcome.report;
+    let mut times = vec![r.time_s];
+    times.extend(r.drones.iter().filter_map(|d| d.reached_time_s));
+    times.extend(r.assignment.iter().flatten().filter_map(|a| a.reached_time_s));
+    times.extend(r.leader_departed_s);
+    times.extend(outcome.trajectory.frames.iter().map(|f| f.time_s));
+    times
+}
+
+/// Issue 11: `time_s` was 18.900000000000002 (378 steps of 0.05 s). With `dt = 0.05` every
+/// reported time is a whole number of twentieths of a second and prints with at most two
+/// decimals; the times are checked against the exact decimal `k / 20`, and the scenes must
+/// include times where the plain product `k * dt` is noisy, or the check proves nothing.
+#[test]
+fn issue_11_reported_times_are_exact_decimals() {
+    let mut noisy_products = 0;
+    let mut checked = 0;
+    for (name, method) in [("paper", Method::Escape), ("formation-route", Method::Full), ("moving", Method::Full)] {
+        let s = bundled(name, method);
+        assert_eq!(s.params.dt, 0.05, "{name}: the check below assumes dt = 0.05");
+        let outcome = Simulation::new(&s, SimOptions::default()).run();
+        for t in reported_times(&outcome) {
+            let k = (t * 20.0).round();
+            assert_eq!(t, k / 20.0, "{name}: {t} is not the decimal {k}/20");
+            let printed = format!("{t}");
+            assert!(printed.split('.').nth(1).is_none_or(|d| d.len() <= 2), "{name}: {printed}");
+            noisy_products += usize::from(format!("{}", k * s.params.dt).len() > printed.len());
+            checked += 1;
+        }
+        if name == "formation-route" {
+            assert!(outcome.report.leader_departed_s.is_some(), "the route scene must depart");
+        }
+        // The flown timed trajectories run on the same clock as the frames.
+        let timed = outcome.timed.as_ref().unwrap();
+        let end = outcome.trajectory.frames.last().unwrap().time_s;
+        assert!(timed.trajectories.iter().any(|t| t.end_time_s() == end), "{name}");
+    }
+    assert!(noisy_products > 100, "only {noisy_products} noisy products among {checked} times");
+}
+
+#[test]
+fn time_s_is_the_clock_of_the_steps() {
+    let s = bundled("paper", Method::Modified);
+    let outcome = Simulation::new(&s, SimOptions::default()).run();
+    let r = &outcome.report;
+    assert_eq!(r.time_s, StepClock::new(s.params.dt).time_s(r.steps));
+    assert!((r.time_s - r.steps as Real * s.params.dt).abs() <= 1e-12 * r.time_s);
+    let json = serde_json::to_value(r).unwrap();
+    assert_eq!(json["time_s"].as_f64(), Some(r.time_s));
+}
