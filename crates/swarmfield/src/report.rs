@@ -76,8 +76,11 @@ pub struct RunReport {
     pub optimized_length: Real,
     /// Total straight-line length.
     pub straight_line_length: Real,
-    /// Whether the shortened paths keep the shortcut buffer (`true` when no shortcut ran).
-    pub shortcut_keeps_buffer: bool,
+    /// Whether every shortened segment keeps the shortcut buffer (flown steps are kept as
+    /// flown); `null` when no shortcut ran (methods other than `full`, or nothing recorded to
+    /// shorten). Older files with `true` for those runs read back as `Some(true)`.
+    #[serde(default)]
+    pub shortcut_keeps_buffer: Option<bool>,
     /// Minimum distance between drone centres over the timed trajectories, exact over
     /// continuous time, over pairs that come within reach (`null`: no pair in reach, or no
     /// timed trajectory computed). At least twice the safety radius unless the flight collided.

@@ -53,7 +53,7 @@ fn paper_full_succeeds_and_shortens_by_ten_percent() {
     let s = bundled("paper");
     let full = run(&s, Method::Full);
     assert!(full.success, "{full:?}");
-    assert!(full.shortcut_keeps_buffer);
+    assert_eq!(full.shortcut_keeps_buffer, Some(true));
     assert!(full.optimized_length <= 0.9 * full.path_length, "{} vs {}", full.optimized_length, full.path_length);
     let classical = run(&s, Method::Classical);
     assert!(!classical.success, "the paper's stage 1: classical fails");

@@ -35,7 +35,8 @@ impl Simulation {
         let trajectory = self.recorder.trajectory();
         let params = *self.planner.params();
         let goals = self.planner.goals();
-        let shortened: Vec<Shortcut> = if params.method.shortcuts() && self.options.record != Record::None {
+        let shortcut_ran = params.method.shortcuts() && self.options.record != Record::None;
+        let shortened: Vec<Shortcut> = if shortcut_ran {
             (0..self.positions.len())
                 .map(|i| {
                     shortcut(
@@ -71,7 +72,9 @@ impl Simulation {
                 }
             })
             .collect();
-        let mut report = self.swarm_report(termination, drones, shortened.iter().all(|s| s.keeps_buffer));
+        // Without a shortcut there is nothing whose buffer could be kept or lost.
+        let keeps_buffer = shortcut_ran.then(|| shortened.iter().all(|s| s.keeps_buffer));
+        let mut report = self.swarm_report(termination, drones, keeps_buffer);
         if let Some(f) = &self.formation {
             self.formation_error.finish(f, goals, &self.positions);
             report.success &= self.planner.goals_settled();
@@ -151,7 +154,12 @@ impl Simulation {
 
     /// The swarm-wide figures: sums and extremes over the drones' reports, and the metrics'
     /// pair figures. The timed-trajectory and formation keys are filled by the caller.
-    fn swarm_report(&self, termination: TerminationReason, drones: Vec<DroneReport>, keeps_buffer: bool) -> RunReport {
+    fn swarm_report(
+        &self,
+        termination: TerminationReason,
+        drones: Vec<DroneReport>,
+        keeps_buffer: Option<bool>,
+    ) -> RunReport {
         let params = self.planner.params();
         let metrics = &self.metrics;
         let reached = drones.iter().filter(|d| d.reached).count();

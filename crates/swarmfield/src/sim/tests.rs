@@ -1,8 +1,8 @@
-//! The reported times (issue 11).
+//! The reported times and the shortcut's verdict (issue 11).
 
 use crate::math::Real;
 use crate::params::Method;
-use crate::sim::{SimOptions, Simulation, StepClock};
+use crate::sim::{Record, SimOptions, Simulation, StepClock};
 use crate::{PlanOutcome, Scenario};
 
 fn bundled(name: &str, method: Method) -> Scenario {
@@ -63,4 +63,29 @@ fn time_s_is_the_clock_of_the_steps() {
     assert!((r.time_s - r.steps as Real * s.params.dt).abs() <= 1e-12 * r.time_s);
     let json = serde_json::to_value(r).unwrap();
     assert_eq!(json["time_s"].as_f64(), Some(r.time_s));
+}
+
+/// Issue 11: `shortcut_keeps_buffer` was `true` when no shortcut ran. It is `null` then, and
+/// the shortcut's verdict when it ran.
+#[test]
+fn issue_11_shortcut_keeps_buffer_is_null_without_a_shortcut() {
+    for method in Method::ALL {
+        let s = bundled("paper", method);
+        let outcome = Simulation::new(&s, SimOptions::default()).run();
+        let json = serde_json::to_value(&outcome.report).unwrap();
+        if method.shortcuts() {
+            assert!(!outcome.shortened.is_empty());
+            let verdict = outcome.shortened.iter().all(|p| p.keeps_buffer);
+            assert_eq!(outcome.report.shortcut_keeps_buffer, Some(verdict));
+            assert_eq!(json["shortcut_keeps_buffer"].as_bool(), Some(verdict));
+        } else {
+            assert!(outcome.shortened.is_empty());
+            assert_eq!(outcome.report.shortcut_keeps_buffer, None, "{method}");
+            assert!(json["shortcut_keeps_buffer"].is_null(), "{method}: {json}");
+        }
+    }
+    // `full` with nothing recorded has no path to shorten.
+    let s = bundled("paper", Method::Full);
+    let outcome = Simulation::new(&s, SimOptions { record: Record::None, ..SimOptions::default() }).run();
+    assert_eq!(outcome.report.shortcut_keeps_buffer, None);
 }
