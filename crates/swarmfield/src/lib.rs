@@ -22,7 +22,7 @@
 //!
 //! - `parallel` (default): drones stepped in parallel with rayon, bit-identical to serial;
 //! - `scenes` (default): the scene generators ([`generate`]) and the synthetic benchmark swarm
-//!   ([`bench`]) used by `swarmfield gen`, `sweep` and `bench`, the benchmarks and the oracle
+//!   ([`mod@bench`]) used by `swarmfield gen`, `sweep` and `bench`, the benchmarks and the oracle
 //!   tests. They are fixtures for studies, not part of planning, so a lean build
 //!   (`default-features = false`) leaves them out.
 

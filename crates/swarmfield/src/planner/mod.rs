@@ -16,9 +16,10 @@
 //! sources are the obstacles then the drones with clearance `<= rho0`, each in index order, so
 //! both give bit-identical commands.
 //!
-//! The parts: the per-drone passes of a step ([`step`]: sources, field, escape, kinematics),
-//! the clock and what depends on it ([`schedule`]: moving obstacles, a moving formation's
-//! goals) and the checks of what a caller hands over without a scenario file ([`checks`]).
+//! The parts, one file each: the per-drone passes of a step (`step.rs`: sources, field, escape,
+//! kinematics), the clock and what depends on it (`schedule.rs`: moving obstacles, a moving
+//! formation's goals) and the checks of what a caller hands over without a scenario file
+//! (`checks.rs`).
 
 mod checks;
 mod schedule;
@@ -155,7 +156,7 @@ impl Planner {
     /// ```
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-finite goal or obstacle, or a limit that is not
+    /// [`crate::Error::InvalidParameter`] for a non-finite goal or obstacle, or a limit that is not
     /// finite and positive (`dt`, `max_speed`, `max_accel`, `safety_radius`,
     /// `influence_distance`, `goal_tolerance`). The full rules are those of scenario files.
     pub fn from_parts(goals: Vec<Vec3>, obstacles: Vec<Obstacle>, params: PlannerParams, seed: u64) -> Result<Self> {
@@ -355,7 +356,7 @@ impl Planner {
     /// ```
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for an obstacle with a non-finite placement or size; the
+    /// [`crate::Error::InvalidParameter`] for an obstacle with a non-finite placement or size; the
     /// obstacles in force are then unchanged.
     pub fn set_obstacles(&mut self, obstacles: Vec<Obstacle>) -> Result<()> {
         checks::check_obstacles(&obstacles)?;

@@ -162,9 +162,8 @@ struct StepInputs<'a> {
 
 impl StepInputs<'_> {
     /// Every drone's part of the step, combined: in parallel from
-    /// [`PARALLEL_MIN_DRONES`](crate::planner::PARALLEL_MIN_DRONES)
-    /// drones on (with the `parallel` feature), in index order below; the combination is
-    /// order-independent, so both give the same figures.
+    /// [`crate::planner::PARALLEL_MIN_DRONES`] drones on (with the `parallel` feature), in
+    /// index order below; the combination is order-independent, so both give the same figures.
     fn observe_all(&self, states: &mut [DroneState]) -> Tally {
         #[cfg(feature = "parallel")]
         if states.len() >= PARALLEL_MIN_DRONES {
