@@ -216,14 +216,15 @@ pub(super) fn to_file(o: &Obstacle) -> ObstacleFile {
 }
 
 /// A goal where an obstacle comes to rest (after its last waypoint) can never be held: the
-/// goal must be the safety radius clear of the obstacle there.
+/// goal must be the safety radius clear of the obstacle there. `obstacles` are the valid ones,
+/// each with its index in the file.
 pub(super) fn check_goals_clear_of_resting(
     c: &mut Checker,
     drones: &[(usize, &super::Drone)],
-    obstacles: &[Obstacle],
+    obstacles: &[(usize, Obstacle)],
     safety_radius: Real,
 ) {
-    for (j, o) in obstacles.iter().enumerate() {
+    for &(j, ref o) in obstacles {
         let Some(Motion::Waypoints(w)) = &o.motion else { continue };
         let Some(last) = w.last() else { continue };
         let rest = o.shape_at(last.time_s.max(0.0));

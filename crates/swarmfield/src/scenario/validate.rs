@@ -158,20 +158,21 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
         return Err(Error::Invalid { source_name: source_name.to_owned(), problems: c.problems });
     }
 
-    let obstacles: Vec<Option<Obstacle>> =
-        file.obstacles.iter().enumerate().map(|(j, o)| obstacle(&mut c, j, o)).collect();
+    // Each valid obstacle keeps its index in the file, so that a problem found against it names
+    // the right `obstacles[j]` even when an earlier entry was invalid and left out.
+    let numbered: Vec<(usize, Obstacle)> =
+        file.obstacles.iter().enumerate().filter_map(|(j, o)| obstacle(&mut c, j, o).map(|o| (j, o))).collect();
     let has_formation = file.formation.is_some();
     let mut drones: Vec<Option<Drone>> =
         file.drones.iter().enumerate().map(|(i, d)| drone(&mut c, i, d, has_formation)).collect();
-    let obstacles: Vec<Obstacle> = obstacles.into_iter().flatten().collect();
     let formation =
         file.formation.as_ref().and_then(|f| super::formation::resolve(&mut c, f, &params, &file.drones, &mut drones));
 
     check_ids(&mut c, &file.drones);
     let complete: Vec<(usize, &Drone)> =
         drones.iter().enumerate().filter_map(|(i, d)| d.as_ref().map(|d| (i, d))).collect();
-    check_clear_of_obstacles(&mut c, &complete, &obstacles, params.safety_radius);
-    super::shapes::check_goals_clear_of_resting(&mut c, &complete, &obstacles, params.safety_radius);
+    check_clear_of_obstacles(&mut c, &complete, &numbered, params.safety_radius);
+    super::shapes::check_goals_clear_of_resting(&mut c, &complete, &numbered, params.safety_radius);
     check_separation(&mut c, &complete, params.safety_radius, "start", |d| d.start);
     check_separation(&mut c, &complete, params.safety_radius, "goal", |d| d.goal);
 
@@ -186,7 +187,7 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
             name: file.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
             seed: file.seed.unwrap_or(0),
             params,
-            obstacles,
+            obstacles: numbered.into_iter().map(|(_, o)| o).collect(),
             drones: drones.into_iter().flatten().collect(),
             formation,
         })
@@ -357,30 +358,35 @@ fn check_ids(c: &mut Checker, drones: &[DroneFile]) {
     }
 }
 
-/// Starts and goals closer to an obstacle than the safety radius. Obstacles are sorted by the
-/// low x of their bounding box, so each point only looks at those whose box can reach it: near
-/// linear for spread-out scenes, exact for any shape (the test is the shape's own distance).
-fn check_clear_of_obstacles(c: &mut Checker, drones: &[(usize, &Drone)], obstacles: &[Obstacle], safety_radius: Real) {
-    let mut order: Vec<(Real, Real, usize)> = obstacles
+/// Starts and goals closer to an obstacle than the safety radius. `obstacles` are the valid ones,
+/// each with its index in the file. They are sorted by the low x of their bounding box, so each
+/// point only looks at those whose box can reach it: near linear for spread-out scenes, exact for
+/// any shape (the test is the shape's own distance).
+fn check_clear_of_obstacles(
+    c: &mut Checker,
+    drones: &[(usize, &Drone)],
+    obstacles: &[(usize, Obstacle)],
+    safety_radius: Real,
+) {
+    let mut order: Vec<(Real, Real, usize, &Obstacle)> = obstacles
         .iter()
-        .enumerate()
         .map(|(j, o)| {
             let b = o.shape.aabb();
-            (b.min.x, b.max.x, j)
+            (b.min.x, b.max.x, *j, o)
         })
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-    let widest = order.iter().map(|&(lo, hi, _)| hi - lo).fold(0.0, Real::max);
+    let widest = order.iter().map(|&(lo, hi, _, _)| hi - lo).fold(0.0, Real::max);
     for &(i, d) in drones {
         for (key, p) in [("start", d.start), ("goal", d.goal)] {
             // Candidates: boxes with min.x in [p.x - r - widest, p.x + r]. A moving obstacle may
             // pass a goal (the drone steps aside); it must not hold a start.
-            let first = order.partition_point(|&(lo, _, _)| lo < p.x - safety_radius - widest);
+            let first = order.partition_point(|&(lo, _, _, _)| lo < p.x - safety_radius - widest);
             let hit = order[first..]
                 .iter()
-                .take_while(|&&(lo, _, _)| lo <= p.x + safety_radius)
-                .filter(|&&(_, _, j)| key == "start" || !obstacles[j].is_moving())
-                .map(|&(_, _, j)| (j, obstacles[j].shape.distance(p).distance))
+                .take_while(|&&(lo, _, _, _)| lo <= p.x + safety_radius)
+                .filter(|&&(_, _, _, o)| key == "start" || !o.is_moving())
+                .map(|&(_, _, j, o)| (j, o.shape.distance(p).distance))
                 .filter(|&(_, dist)| dist < safety_radius)
                 .min_by_key(|&(j, _)| j);
             if let Some((j, dist)) = hit {
