@@ -124,6 +124,28 @@ fn files_that_cannot_be_read_are_bad_input() {
 }
 
 #[test]
+fn issue11_a_missing_file_and_a_folder_are_named_once_and_plainly() {
+    let dir = tempfile::tempdir().unwrap();
+    let absent = dir.path().join("absent.toml");
+    let out = bin().arg("validate").arg(&absent).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.matches("os error 2").count(), 1, "the OS error once: {stderr}");
+    // Also without an extension: missing, not an unsupported format.
+    let out = bin().arg("run").arg(dir.path().join("absent")).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("No such file") && !stderr.contains("unsupported"), "{stderr}");
+    for cmd in ["validate", "run", "compare"] {
+        let out = bin().arg(cmd).arg(dir.path()).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {stderr}");
+        assert!(stderr.contains("is a folder, not a scenario file"), "{cmd}: {stderr}");
+        assert!(!stderr.contains("unsupported scenario format"), "{cmd}: {stderr}");
+    }
+}
+
+#[test]
 fn bad_flags_name_the_flag_and_exit_2() {
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/trap.toml");
     for (args, fragment) in [

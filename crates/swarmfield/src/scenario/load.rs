@@ -61,11 +61,18 @@ fn too_large(source_name: &str, size: String) -> Error {
 
 pub(super) fn from_path(path: &Path) -> Result<Scenario> {
     let name = path.display().to_string();
+    let io = |source| Error::Io { path: name.clone(), source };
+    // What the path is comes first: a missing file or a folder is not a question of extension.
+    if std::fs::metadata(path).map_err(io)?.is_dir() {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "is a folder, not a scenario file (give a .toml or .json file)",
+        )));
+    }
     let format = Format::from_path(path).ok_or_else(|| Error::UnsupportedFormat {
         path: name.clone(),
         extension: path.extension().map_or_else(String::new, |e| e.to_string_lossy().into_owned()),
     })?;
-    let io = |source| Error::Io { path: name.clone(), source };
     let file = std::fs::File::open(path).map_err(io)?;
     if let Ok(meta) = file.metadata()
         && meta.len() > MAX_FILE_BYTES
