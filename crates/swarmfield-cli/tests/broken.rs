@@ -50,6 +50,22 @@ fn assert_no_panic(output: &str, path: &Path) {
     }
 }
 
+/// A word like `MAX_MAGNITUDE` (upper-case letters joined by underscores) in `text`, if any.
+fn constant_name(text: &str) -> Option<&str> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).find(|w| {
+        w.contains('_')
+            && w.split('_')
+                .all(|part| part.len() >= 2 && part.chars().all(|c| c.is_ascii_uppercase() || c.is_ascii_digit()))
+    })
+}
+
+#[test]
+fn issue11_constant_names_are_recognised() {
+    assert_eq!(constant_name("at most 1e9 (MAX_MAGNITUDE)"), Some("MAX_MAGNITUDE"));
+    assert_eq!(constant_name("planner.max_steps = 5: must be > 0"), None);
+    assert_eq!(constant_name("drones[0].start = [10, 0, 0]: lies inside obstacles[1]"), None);
+}
+
 #[test]
 fn every_broken_scenario_is_refused_with_key_and_rule() {
     let cases = cases();
@@ -66,6 +82,10 @@ fn every_broken_scenario_is_refused_with_key_and_rule() {
             if !text.contains(fragment.as_str()) {
                 failures.push(format!("{} ({what}): output lacks {fragment:?}\n{text}", path.display()));
             }
+        }
+        // Rules are said with their numbers, never by the name of a constant in the code.
+        if let Some(name) = constant_name(&text) {
+            failures.push(format!("{} ({what}): message names the constant {name}\n{text}", path.display()));
         }
         // Every message names the file it is about.
         let name = path.file_name().unwrap().to_string_lossy();
@@ -107,7 +127,7 @@ fn files_that_cannot_be_read_are_bad_input() {
         (dir.path().join("absent.toml"), "absent.toml"),
         (dir.path().join("s.yaml"), "unsupported scenario format"),
         (dir.path().join("binary.toml"), "not valid UTF-8"),
-        (dir.path().join("huge.toml"), "MAX_FILE_BYTES"),
+        (dir.path().join("huge.toml"), "scenario files are limited to 64 MiB"),
     ];
     fs::write(dir.path().join("s.yaml"), "a: 1").unwrap();
     fs::write(dir.path().join("binary.toml"), b"name = \"\xff\xfe\"\n").unwrap();
@@ -119,6 +139,7 @@ fn files_that_cannot_be_read_are_bad_input() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{}: {stderr}", path.display());
         assert!(stderr.contains(fragment), "{}: {stderr}", path.display());
+        assert_eq!(constant_name(&stderr), None, "{stderr}");
         assert_no_panic(&stderr, &path);
     }
 }
@@ -172,7 +193,11 @@ fn a_recording_too_large_for_memory_is_refused_before_planning() {
     let out = bin().arg("run").arg(&path).timeout(Duration::from_secs(60)).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("planner.max_steps") && stderr.contains("MAX_RECORDED_SAMPLES"), "{stderr}");
+    assert!(
+        stderr.contains("planner.max_steps") && stderr.contains("more than the 50000000 a run may hold"),
+        "{stderr}"
+    );
+    assert_eq!(constant_name(&stderr), None, "{stderr}");
 }
 
 /// Every file under `dir` with its bytes, for byte-identity checks.

@@ -22,7 +22,7 @@ fn points(c: &mut Checker, path: &str, list: &[[f64; 3]]) -> Option<Vec<Vec3>> {
             c.push(
                 format!("{path}[{k}]"),
                 fmt_point(*p),
-                "every coordinate must be a finite number of magnitude at most 1e9 (MAX_MAGNITUDE)",
+                "every coordinate must be a finite number of magnitude at most 1e9",
             );
             ok = false;
         }

@@ -53,7 +53,7 @@ fn too_large(source_name: &str, size: String) -> Error {
         problems: vec![Problem {
             path: "(file)".into(),
             value: size,
-            rule: format!("scenario files are limited to {MAX_FILE_BYTES} bytes (MAX_FILE_BYTES)"),
+            rule: format!("scenario files are limited to {} MiB ({MAX_FILE_BYTES} bytes)", MAX_FILE_BYTES >> 20),
             location: None,
         }],
     }

@@ -23,7 +23,7 @@ fn positive_length(c: &mut Checker, path: String, value: Option<f64>, what: &str
         }
         Some(v) if v.is_finite() && v > 0.0 && v <= MAX_MAGNITUDE => Some(v),
         Some(v) => {
-            c.push(path, fmt_num(v), "must be a finite number > 0 and at most 1e9 (MAX_MAGNITUDE)");
+            c.push(path, fmt_num(v), "must be a finite number > 0 and at most 1e9");
             None
         }
     }
@@ -71,7 +71,7 @@ pub(super) fn motion(c: &mut Checker, base: &str, o: &ObstacleFile) -> Option<Op
                         format!("{p:?}"),
                         format!(
                             "every entry must be a finite number, the time at most {MAX_WAYPOINT_TIME:e} s and \
-                             each coordinate at most {MAX_MAGNITUDE:e} in magnitude (MAX_MAGNITUDE)"
+                             each coordinate at most {MAX_MAGNITUDE:e} in magnitude"
                         ),
                     );
                     ok = false;
@@ -135,7 +135,7 @@ pub(super) fn cuboid(c: &mut Checker, base: &str, o: &ObstacleFile, motion: Opti
         }
         Some(s) if s.iter().all(|x| x.is_finite() && *x > 0.0 && *x <= MAX_MAGNITUDE) => Some(Vec3::from_array(s)),
         Some(s) => {
-            c.push(path, fmt_point(s), "every edge length must be a finite number > 0 and at most 1e9 (MAX_MAGNITUDE)");
+            c.push(path, fmt_point(s), "every edge length must be a finite number > 0 and at most 1e9");
             None
         }
     };

@@ -38,7 +38,7 @@ pub const MAX_RECORDED_SAMPLES: u64 = 50_000_000;
 /// use swarmfield::scenario::check_record_budget;
 /// assert!(check_record_budget(5, 20_000, 1).is_ok());
 /// let err = check_record_budget(100_000, 10_000, 1).unwrap_err();
-/// assert!(err.to_string().contains("MAX_RECORDED_SAMPLES"));
+/// assert!(err.to_string().contains("50000000 a run may hold"));
 /// assert!(check_record_budget(100_000, 10_000, 1000).is_ok());
 /// ```
 ///
@@ -53,7 +53,8 @@ pub fn check_record_budget(drones: usize, max_steps: usize, every: usize) -> Res
             value: max_steps.to_string(),
             rule: format!(
                 "recording {drones} drone(s) for up to {max_steps} steps keeps {samples} samples, more than \
-                 MAX_RECORDED_SAMPLES ({MAX_RECORDED_SAMPLES}, about 2.4 GB); lower planner.max_steps"
+                 the {MAX_RECORDED_SAMPLES} a run may hold in memory (about 2.4 GB); lower planner.max_steps or \
+                 record fewer of the steps"
             ),
         });
     }
@@ -83,7 +84,7 @@ impl Checker {
             self.push(path, fmt_num(v), "must be a finite number");
             default
         } else if v.abs() > MAX_MAGNITUDE {
-            self.push(path, fmt_num(v), format!("must be at most {MAX_MAGNITUDE:e} in magnitude (MAX_MAGNITUDE)"));
+            self.push(path, fmt_num(v), format!("must be at most {MAX_MAGNITUDE:e} in magnitude"));
             default
         } else if ok(v) {
             v
@@ -111,11 +112,7 @@ impl Checker {
             self.push(path, fmt_point(v), "every coordinate must be a finite number");
             None
         } else if v.iter().any(|c| c.abs() > MAX_MAGNITUDE) {
-            self.push(
-                path,
-                fmt_point(v),
-                format!("every coordinate must be at most {MAX_MAGNITUDE:e} in magnitude (MAX_MAGNITUDE)"),
-            );
+            self.push(path, fmt_point(v), format!("every coordinate must be at most {MAX_MAGNITUDE:e} in magnitude"));
             None
         } else {
             Some(Vec3::from_array(v))
@@ -227,7 +224,7 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
             p.influence_distance,
             d.influence_distance,
             |v| v >= MIN_INFLUENCE_DISTANCE,
-            "must be >= 1e-6 (MIN_INFLUENCE_DISTANCE): the repulsion grows as 1/rho0^3",
+            "must be >= 1e-6: the repulsion grows as 1/rho0^3",
         ),
         safety_radius: c.number("planner.safety_radius", p.safety_radius, d.safety_radius, positive, gt0),
         goal_tolerance: c.number("planner.goal_tolerance", p.goal_tolerance, d.goal_tolerance, positive, gt0),
@@ -302,11 +299,7 @@ fn obstacle(c: &mut Checker, j: usize, o: &ObstacleFile) -> Option<Obstacle> {
                 }
                 Some(r) if r.is_finite() && r > 0.0 && r <= MAX_MAGNITUDE => Some(r),
                 Some(r) => {
-                    c.push(
-                        format!("{base}.radius"),
-                        fmt_num(r),
-                        "must be a finite number > 0 and at most 1e9 (MAX_MAGNITUDE)",
-                    );
+                    c.push(format!("{base}.radius"), fmt_num(r), "must be a finite number > 0 and at most 1e9");
                     None
                 }
             };
