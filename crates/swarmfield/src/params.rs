@@ -93,8 +93,8 @@ pub struct StallParams {
     /// ... and progress toward the goal below this fraction of it. Also bounds the paper's
     /// short step relative to the free step.
     pub window_progress: Real,
-    /// No stall is declared within this distance of the goal (world units); must exceed the
-    /// goal tolerance (the paper's xi).
+    /// No stall is declared within this distance of the goal (world units): the paper's xi.
+    /// Scenario files keep it at least twice the goal tolerance.
     pub goal_distance: Real,
 }
 
@@ -127,7 +127,8 @@ pub struct PlannerParams {
     pub influence_distance: Real,
     /// Drone safety radius (world units): a drone is a ball of this radius.
     pub safety_radius: Real,
-    /// Goal tolerance (xi in the paper): a drone has reached its goal within this distance.
+    /// Goal tolerance (world units): a drone has reached its goal within this distance. This is
+    /// not the paper's xi, which is the stall threshold [`StallParams::goal_distance`].
     pub goal_tolerance: Real,
     /// Integration step (seconds).
     pub dt: Real,
@@ -137,8 +138,9 @@ pub struct PlannerParams {
     pub max_accel: Real,
     /// Step budget of one plan.
     pub max_steps: usize,
-    /// Goal-distance weight saturation (world units): the weight is `min(rho_g, R)^p`.
-    /// `None` is the paper's exact `rho_g^p`.
+    /// Goal-distance weight saturation `R` (world units): the weight is `min(rho_g, R)^p`.
+    /// `None` is the paper's exact `rho_g^p`. Scenario files keep `R` above the influence
+    /// distance.
     pub goal_weight_saturation: Option<Real>,
     /// Stall detection.
     pub stall: StallParams,

@@ -66,6 +66,11 @@ pub(super) struct Checker {
 }
 
 impl Checker {
+    /// Whether a problem was already found at `path`.
+    pub(super) fn has_problem(&self, path: &str) -> bool {
+        self.problems.iter().any(|p| p.path == path)
+    }
+
     pub(super) fn push(&mut self, path: impl Into<String>, value: impl Into<String>, rule: impl Into<String>) {
         self.problems.push(Problem { path: path.into(), value: value.into(), rule: rule.into(), location: None });
     }
@@ -274,16 +279,64 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
     out.escape.gain = c.number("planner.escape_gain", p.escape_gain, d.escape.gain, positive, gt0);
     out.escape.radius = c.number("planner.escape_radius", p.escape_radius, d.escape.radius, positive, gt0);
     out.escape.max_steps = c.count("planner.escape_max_steps", p.escape_max_steps, d.escape.max_steps, 1, 1_000_000);
-    if p.stall_goal_distance.is_some() && out.stall.goal_distance <= out.goal_tolerance {
+    relations(c, p, &mut out);
+    out
+}
+
+/// Rules between planner keys, checked once each key is valid on its own.
+///
+/// - `stall_goal_distance >= 2 goal_tolerance`: no stall is declared within it of the goal, and
+///   a drone that converges slowly just outside the tolerance must not be pushed away as
+///   stalled. When it is not given, its default is raised to twice the tolerance.
+/// - `goal_weight_saturation` `R > influence_distance` (`rho0`): within `R` of its goal a
+///   drone's repulsion carries the paper's weight `rho_g^p` and its exact gradient, so the
+///   weight is the paper's at least within `rho0` of the goal, where obstacles that sit near a
+///   goal (GNRON) act (docs/ALGORITHM.md section 2). The problem is put on the key the file
+///   sets: `R` when it is given, else `rho0` (against the default `R`).
+fn relations(c: &mut Checker, p: &PlannerFile, out: &mut PlannerParams) {
+    // A rule between two keys is only checked when both are valid on their own: compared with a
+    // default standing in for an invalid value, it would only add noise.
+    let valid = |c: &Checker, keys: &[&str]| keys.iter().all(|k| !c.has_problem(k));
+    let tolerance = out.goal_tolerance;
+    if p.stall_goal_distance.is_none() {
+        out.stall.goal_distance = out.stall.goal_distance.max(2.0 * tolerance);
+    } else if valid(c, &["planner.goal_tolerance", "planner.stall_goal_distance"])
+        && out.stall.goal_distance < 2.0 * tolerance
+    {
         c.push(
             "planner.stall_goal_distance",
             fmt_num(out.stall.goal_distance),
-            format!("must exceed planner.goal_tolerance ({})", out.goal_tolerance),
+            format!(
+                "must be at least twice planner.goal_tolerance (2 x {} = {}): no stall is declared this close \
+                 to the goal, and a drone converging just outside the tolerance is not stalled",
+                fmt_num(tolerance),
+                fmt_num(2.0 * tolerance)
+            ),
         );
-    } else if p.stall_goal_distance.is_none() {
-        out.stall.goal_distance = out.stall.goal_distance.max(2.0 * out.goal_tolerance);
     }
-    out
+    let (saturation, rho0) = ("planner.goal_weight_saturation", "planner.influence_distance");
+    if let Some(r) = out.goal_weight_saturation
+        && r <= out.influence_distance
+        && valid(c, &[saturation, rho0])
+    {
+        let why = "so that the goal weight is the paper's exact rho_g^p at least within rho0 of the goal";
+        if p.goal_weight_saturation.is_some() {
+            c.push(
+                saturation,
+                fmt_num(r),
+                format!("must exceed {rho0} ({}), {why}; or \"off\"", fmt_num(out.influence_distance)),
+            );
+        } else {
+            c.push(
+                rho0,
+                fmt_num(out.influence_distance),
+                format!(
+                    "must be below {saturation} ({}, its default), {why}; set {saturation} above it, or to \"off\"",
+                    fmt_num(r)
+                ),
+            );
+        }
+    }
 }
 
 fn obstacle(c: &mut Checker, j: usize, o: &ObstacleFile) -> Option<Obstacle> {
