@@ -1,8 +1,10 @@
 //! Raw command-line arguments (clap derive). They are validated into typed configurations by
 //! each command before any work starts.
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
+use swarmfield::Method;
+use swarmfield::spatial::IndexKind;
 
 /// Plan collision-free 3D paths for drone formations with an improved artificial potential field.
 #[derive(Debug, Parser)]
@@ -52,11 +54,12 @@ pub struct RunArgs {
     /// Scenario and overrides.
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Method: classical, modified, escape or full (default: the scenario's).
-    #[arg(long)]
-    pub method: Option<String>,
-    /// Write trajectories.csv, via_points.json, metrics.json and scenario.toml to this folder.
-    #[arg(long)]
+    /// Method (default: the scenario's `planner.method`).
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Write trajectories.csv, via_points.json, metrics.json, timed.json and scenario.toml to
+    /// this folder.
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Replace existing output files and folders.
     #[arg(long)]
@@ -64,9 +67,9 @@ pub struct RunArgs {
     /// Print exactly one JSON object on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Neighbour search: grid (default) or none (all pairs); results are identical.
-    #[arg(long, default_value = "grid")]
-    pub index: String,
+    /// Neighbour search; results are identical.
+    #[arg(long, value_enum, default_value_t = IndexArg::Grid)]
+    pub index: IndexArg,
     /// Keep every K-th step of the trajectory in memory (and in trajectories.csv), plus the
     /// first and last; 0 keeps none (constant memory per drone; `full` then skips the shortcut).
     #[arg(long, value_name = "K", default_value_t = 1)]
@@ -132,9 +135,9 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Neighbour search: grid (default) or none (the all-pairs oracle).
-    #[arg(long, default_value = "grid")]
-    pub index: String,
+    /// Neighbour search.
+    #[arg(long, value_enum, default_value_t = IndexArg::Grid)]
+    pub index: IndexArg,
     /// Seed of the synthetic scene.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -148,15 +151,15 @@ pub struct BenchArgs {
 pub struct ExportArgs {
     /// Result folder written by `swarmfield run SCENARIO --out DIR`.
     pub result_dir: PathBuf,
-    /// Output format: csv, qgc-plan, waypoints-csv or json.
-    #[arg(long)]
-    pub format: String,
+    /// Output format.
+    #[arg(long, value_enum)]
+    pub format: ExportFormat,
     /// Geodetic origin of the local east-north-up frame, `LAT,LON,ALT` (degrees, degrees,
     /// metres above the WGS84 ellipsoid); required by qgc-plan.
     #[arg(long, allow_hyphen_values = true)]
     pub origin: Option<String>,
     /// Output file (csv, json) or folder (qgc-plan, waypoints-csv); default inside RESULT_DIR.
-    #[arg(short = 'o', long = "output")]
+    #[arg(short = 'o', long = "output", value_name = "PATH")]
     pub output: Option<PathBuf>,
     /// Sampling rate of the csv format (Hz).
     #[arg(long, default_value_t = 20.0)]
@@ -213,9 +216,9 @@ pub struct GenArgs {
     /// Generator options.
     #[command(flatten)]
     pub options: GenOptionArgs,
-    /// Write to this file (atomically) instead of stdout.
-    #[arg(short = 'o', long = "out")]
-    pub out: Option<PathBuf>,
+    /// Write to this file (atomically) instead of stdout (`--out` is an alias).
+    #[arg(short = 'o', long = "output", alias = "out", value_name = "FILE")]
+    pub output: Option<PathBuf>,
     /// Replace an existing output file.
     #[arg(long)]
     pub force: bool,
@@ -229,7 +232,7 @@ pub struct SweepArgs {
     /// Half-open seed range A..B of a family sweep (0..30 is 30 seeds).
     #[arg(long)]
     pub seeds: Option<String>,
-    /// Comma-separated methods, or `all` for the four.
+    /// Comma-separated methods (classical, modified, escape, full), or `all` for the four.
     #[arg(long, default_value = "all")]
     pub methods: String,
     /// JSON-lines file to append to (created if missing; a rerun resumes).
@@ -247,6 +250,61 @@ pub struct SweepArgs {
     /// Generator options (family sweeps only).
     #[command(flatten)]
     pub options: GenOptionArgs,
+}
+
+/// The four methods (`--method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Classical APF.
+    Classical,
+    /// Repulsion weighted by the goal distance (fixes GNRON).
+    Modified,
+    /// Modified with stall detection and the sideways escape (fixes local minima).
+    Escape,
+    /// Escape with the regression-search shortcut of every flown path.
+    Full,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Classical => Self::Classical,
+            MethodArg::Modified => Self::Modified,
+            MethodArg::Escape => Self::Escape,
+            MethodArg::Full => Self::Full,
+        }
+    }
+}
+
+/// Neighbour searches (`--index`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IndexArg {
+    /// A spatial index: a uniform grid over the drones, a bounding-volume hierarchy over the obstacles.
+    Grid,
+    /// All pairs (the oracle).
+    None,
+}
+
+impl From<IndexArg> for IndexKind {
+    fn from(i: IndexArg) -> Self {
+        match i {
+            IndexArg::Grid => Self::Grid,
+            IndexArg::None => Self::None,
+        }
+    }
+}
+
+/// Export formats (`export --format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ExportFormat {
+    /// The timed trajectories sampled at --rate Hz, one long CSV file.
+    Csv,
+    /// One QGroundControl .plan mission per drone (needs --origin).
+    QgcPlan,
+    /// One x,y,z file per drone, the input of uav_trajectories' generate_trajectory.
+    WaypointsCsv,
+    /// The whole result in one JSON object.
+    Json,
 }
 
 /// Report formats.

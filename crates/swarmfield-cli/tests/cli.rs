@@ -318,3 +318,49 @@ fn a_closed_stdout_is_not_a_panic() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.code(), Some(0), "{stderr}");
 }
+
+fn help(args: &[&str]) -> String {
+    let out = swarmfield().args(args).arg("--help").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{args:?}");
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn issue11_help_lists_the_values_of_every_closed_flag() {
+    let run = help(&["run"]);
+    for value in ["classical", "modified", "escape", "full", "grid", "none"] {
+        assert!(run.contains(&format!("- {value}:")), "run --help lacks {value}:\n{run}");
+    }
+    // `--out` names all five files it writes.
+    for file in ["trajectories.csv", "via_points.json", "metrics.json", "timed.json", "scenario.toml"] {
+        assert!(run.contains(file), "run --help lacks {file}");
+    }
+    let export = help(&["export"]);
+    for value in ["csv", "qgc-plan", "waypoints-csv", "json"] {
+        assert!(export.contains(&format!("- {value}:")), "export --help lacks {value}:\n{export}");
+    }
+    assert!(help(&["bench"]).contains("- none:"));
+    assert!(help(&["report"]).contains("- markdown:"));
+    // A value outside the set is a flag error: exit 2, the valid values listed.
+    let out = swarmfield().arg("run").arg(scenario("trap.toml")).args(["--method", "fast"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("classical, modified, escape, full"), "{stderr}");
+    let out = swarmfield().args(["export", ".", "--format", "kml"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("qgc-plan"));
+}
+
+#[test]
+fn issue11_one_output_spelling_for_gen_and_export_with_out_kept_as_an_alias() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut texts = Vec::new();
+    for flag in ["-o", "--output", "--out"] {
+        let path = dir.path().join(format!("trap{flag}.toml"));
+        swarmfield().args(["gen", "trap", "--seed", "4", flag]).arg(&path).assert().success();
+        texts.push(std::fs::read_to_string(&path).unwrap());
+    }
+    assert!(texts.windows(2).all(|w| w[0] == w[1]), "the three spellings write the same scene");
+    assert!(help(&["gen"]).contains("-o, --output <FILE>"));
+    assert!(help(&["export"]).contains("-o, --output <PATH>"));
+}

@@ -1,6 +1,5 @@
 //! `swarmfield bench`: throughput of the planner on a synthetic swarm.
 
-use super::parse_index;
 use crate::cli::BenchArgs;
 use crate::exit::{self, Failure};
 use swarmfield::bench::{self, BenchConfig, SyntheticSwarm};
@@ -8,7 +7,7 @@ use swarmfield::bench::{self, BenchConfig, SyntheticSwarm};
 /// Runs the command: exit 0 with the figures, 2 for a bad flag value.
 pub fn run(args: &BenchArgs) -> Result<u8, Failure> {
     let swarm = SyntheticSwarm { seed: args.seed, ..SyntheticSwarm::new(args.drones, args.obstacles, args.neighbours) };
-    let config = BenchConfig { swarm, steps: args.steps, threads: args.threads, index: parse_index(&args.index)? };
+    let config = BenchConfig { swarm, steps: args.steps, threads: args.threads, index: args.index.into() };
     let report = bench::run(&config).map_err(|e| Failure::input(anyhow::anyhow!("--{e}")))?;
     if args.json {
         crate::output::print_stdout(&(serde_json::to_string(&report).map_err(Failure::output)? + "\n"))?;

@@ -39,26 +39,10 @@ const FIRMWARE_PX4: u32 = 12;
 /// MAV_TYPE_QUADROTOR.
 const VEHICLE_QUADROTOR: u32 = 2;
 
-/// The export formats.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Format {
-    Csv,
-    QgcPlan,
-    WaypointsCsv,
-    Json,
-}
+/// The export formats, as `--format` names them.
+type Format = crate::cli::ExportFormat;
 
 impl Format {
-    fn parse(name: &str) -> Result<Self, Failure> {
-        match name {
-            "csv" => Ok(Self::Csv),
-            "qgc-plan" => Ok(Self::QgcPlan),
-            "waypoints-csv" => Ok(Self::WaypointsCsv),
-            "json" => Ok(Self::Json),
-            _ => Err(Failure::input(anyhow!("--format {name:?}: must be one of csv, qgc-plan, waypoints-csv, json"))),
-        }
-    }
-
     fn default_output(self, dir: &Path) -> PathBuf {
         dir.join(match self {
             Self::Csv => "timed.csv",
@@ -187,7 +171,7 @@ fn trajectory_is_finite(t: &TimedTrajectory) -> bool {
 
 /// Runs the command.
 pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
-    let format = Format::parse(&args.format)?;
+    let format = args.format;
     let origin = match (&args.origin, format) {
         (Some(text), Format::QgcPlan) => Some(Origin::parse(text)?),
         (None, Format::QgcPlan) => return Err(Failure::input(anyhow!("--format qgc-plan needs --origin LAT,LON,ALT"))),

@@ -1,4 +1,4 @@
-//! `swarmfield gen FAMILY [--seed N] [options] [-o FILE [--force]]`: a random scenario of a
+//! `swarmfield gen FAMILY [--seed N] [options] [-o/--output FILE [--force]]`: a random scenario of a
 //! named family as TOML, validated before it is written.
 
 use crate::cli::{GenArgs, GenOptionArgs};
@@ -60,7 +60,7 @@ pub fn scene(family: Family, seed: u64, options: &GenOptions) -> Result<(Scenari
 /// Runs the command.
 pub fn run(args: &GenArgs) -> Result<u8, Failure> {
     let family = parse_family(&args.family)?;
-    if let Some(path) = &args.out
+    if let Some(path) = &args.output
         && path.exists()
         && !args.force
     {
@@ -69,7 +69,7 @@ pub fn run(args: &GenArgs) -> Result<u8, Failure> {
     let (file, _) = scene(family, args.seed, &options(&args.options))?;
     let body = toml::to_string(&file).context("cannot serialise the scenario").map_err(Failure::output)?;
     let text = format!("# swarmfield gen {family} --seed {}{}\n{body}", args.seed, flags(&args.options));
-    match &args.out {
+    match &args.output {
         Some(path) => crate::output::write_file_atomic(path, args.force, |w| w.write_all(text.as_bytes()))
             .map_err(Failure::output)?,
         None => crate::output::print_stdout(&text)?,

@@ -14,8 +14,7 @@ pub mod view;
 use crate::cli::{FigureArgs, ScenarioArgs};
 use crate::exit::Failure;
 use crate::viz;
-use swarmfield::spatial::IndexKind;
-use swarmfield::{Method, Scenario};
+use swarmfield::Scenario;
 
 /// Loads and validates the scenario, then applies the command-line overrides.
 pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
@@ -24,19 +23,6 @@ pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
         scenario.seed = seed;
     }
     Ok(scenario)
-}
-
-/// Parses a `--method` value.
-pub fn parse_method(name: &str) -> Result<Method, Failure> {
-    Method::from_name(name).ok_or_else(|| {
-        Failure::input(anyhow::anyhow!("--method {name:?}: must be one of classical, modified, escape, full"))
-    })
-}
-
-/// Parses an `--index` value.
-pub fn parse_index(name: &str) -> Result<IndexKind, Failure> {
-    IndexKind::from_name(name)
-        .ok_or_else(|| Failure::input(anyhow::anyhow!("--index {name:?}: must be one of grid, none")))
 }
 
 /// Refuses existing figure files before any work starts (unless `force`).

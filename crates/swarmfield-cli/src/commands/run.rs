@@ -1,6 +1,6 @@
 //! `swarmfield run SCENARIO`: plan one scenario.
 
-use super::{check_figures, load_scenario, parse_index, parse_method, write_figures};
+use super::{check_figures, load_scenario, write_figures};
 use crate::cli::RunArgs;
 use crate::exit::{self, Failure};
 use crate::{output, table, viz};
@@ -10,8 +10,8 @@ use swarmfield::{SimOptions, Simulation};
 /// Runs the command.
 pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     let mut scenario = load_scenario(&args.scenario)?;
-    if let Some(m) = &args.method {
-        scenario.params.method = parse_method(m)?;
+    if let Some(m) = args.method {
+        scenario.params.method = m.into();
     }
     if let Some(dir) = &args.out {
         output::check_target(dir, args.force).map_err(Failure::output)?;
@@ -23,7 +23,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         swarmfield::scenario::check_record_budget(scenario.drones.len(), scenario.params.max_steps, args.record_every)
             .map_err(Failure::input)?;
     }
-    let options = SimOptions { record, index: parse_index(&args.index)? };
+    let options = SimOptions { record, index: args.index.into() };
     let outcome = Simulation::new(&scenario, options).run();
     if let Some(dir) = &args.out {
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;

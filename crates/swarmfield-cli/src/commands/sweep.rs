@@ -15,7 +15,7 @@
 //! exits with 130.
 
 use super::generate::{options, parse_family, scene};
-use super::{interrupt, parse_method};
+use super::interrupt;
 use crate::cli::SweepArgs;
 use crate::exit::{self, Failure};
 use anyhow::{Context, anyhow};
@@ -302,7 +302,7 @@ fn parse_methods(text: &str) -> Result<Vec<Method>, Failure> {
     }
     let mut methods = Vec::new();
     for name in text.split(',').map(str::trim) {
-        let m = parse_method(name).map_err(|_| {
+        let m = Method::from_name(name).ok_or_else(|| {
             Failure::input(anyhow!("--methods {name:?}: must be `all` or a list of classical, modified, escape, full"))
         })?;
         if !methods.contains(&m) {
