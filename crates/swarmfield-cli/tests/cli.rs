@@ -364,3 +364,32 @@ fn issue11_one_output_spelling_for_gen_and_export_with_out_kept_as_an_alias() {
     assert!(help(&["gen"]).contains("-o, --output <FILE>"));
     assert!(help(&["export"]).contains("-o, --output <PATH>"));
 }
+
+#[test]
+fn issue11_an_unsupported_figure_extension_is_bad_input_found_before_planning() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    for flag in ["--plot", "--plot-convergence"] {
+        let out = swarmfield()
+            .arg("run")
+            .arg(scenario("trap.toml"))
+            .arg(flag)
+            .arg(dir.path().join("x.jpg"))
+            .arg("--out")
+            .arg(&results)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {stderr}");
+        assert!(stderr.contains(flag) && stderr.contains("x.jpg: must end in .png or .svg"), "{stderr}");
+        // Nothing was planned: no summary, and the result folder was never written.
+        assert!(out.stdout.is_empty() && !results.exists(), "{flag}");
+    }
+    let out = swarmfield().arg("compare").arg(scenario("trap.toml")).args(["--plot", "grid.gif"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    // Upper case is fine.
+    let png = dir.path().join("scene.PNG");
+    swarmfield().arg("run").arg(scenario("trap.toml")).arg("--plot").arg(&png).assert().success();
+    assert!(png.exists());
+}

@@ -37,4 +37,5 @@ pub use demo::{DEMO_SAMPLE_DT_S, demo_scene};
 pub use error::VizError;
 pub use html::{render_html, write_html};
 pub use model::{DEFAULT_GOAL_TOLERANCE, DroneView, ObstacleView, SceneView};
+pub use output::check_image_path;
 pub use plot::{plot_compare, plot_convergence, plot_scene};

@@ -32,6 +32,22 @@ impl ImageFormat {
     }
 }
 
+/// Checks that `path` names an image format the figures can be written in (`.png` or `.svg`,
+/// case-insensitive), so that a caller can refuse a bad name before any work.
+///
+/// ```
+/// use std::path::Path;
+/// assert!(swarmfield_viz::check_image_path(Path::new("out/scene.SVG")).is_ok());
+/// let err = swarmfield_viz::check_image_path(Path::new("scene.jpg")).unwrap_err();
+/// assert!(err.to_string().contains("use .png or .svg"));
+/// ```
+///
+/// # Errors
+/// [`VizError::UnsupportedExtension`] for any other extension, or none.
+pub fn check_image_path(path: &Path) -> Result<(), VizError> {
+    ImageFormat::from_path(path).map(drop)
+}
+
 /// The directory a temporary file for `path` must live in (same file system as `path`).
 fn parent_dir(path: &Path) -> PathBuf {
     match path.parent() {

@@ -10,6 +10,7 @@ use swarmfield::{Method, PlanOutcome, RunReport, SimOptions, Simulation};
 pub fn run(args: &CompareArgs) -> Result<u8, Failure> {
     let scenario = load_scenario(&args.scenario)?;
     if let Some(path) = &args.plot {
+        super::check_image_name("--plot", path)?;
         output::check_target(path, args.force).map_err(Failure::output)?;
     }
     let outcomes: Vec<PlanOutcome> = Method::ALL

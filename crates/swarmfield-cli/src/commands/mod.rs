@@ -25,12 +25,25 @@ pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
     Ok(scenario)
 }
 
-/// Refuses existing figure files before any work starts (unless `force`).
+/// Refuses, before any work starts, a figure name without a supported image extension (bad
+/// input, exit 2) and existing figure files unless `force` (exit 3).
 pub fn check_figures(figures: &FigureArgs, force: bool) -> Result<(), Failure> {
+    for (flag, path) in [("--plot", &figures.plot), ("--plot-convergence", &figures.plot_convergence)] {
+        if let Some(path) = path {
+            check_image_name(flag, path)?;
+        }
+    }
     for path in [&figures.plot, &figures.plot_convergence, &figures.html].into_iter().flatten() {
         crate::output::check_target(path, force).map_err(Failure::output)?;
     }
     Ok(())
+}
+
+/// A figure path must end in `.png` or `.svg`: a bad name is bad input (exit 2), found before
+/// any planning rather than after it.
+pub fn check_image_name(flag: &str, path: &std::path::Path) -> Result<(), Failure> {
+    swarmfield_viz::check_image_path(path)
+        .map_err(|_| Failure::input(anyhow::anyhow!("{flag} {}: must end in .png or .svg", path.display())))
 }
 
 /// Writes the figures and the replay page that were asked for.

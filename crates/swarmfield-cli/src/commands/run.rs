@@ -13,10 +13,10 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     if let Some(m) = args.method {
         scenario.params.method = m.into();
     }
+    check_figures(&args.figures, args.force)?;
     if let Some(dir) = &args.out {
         output::check_target(dir, args.force).map_err(Failure::output)?;
     }
-    check_figures(&args.figures, args.force)?;
     let record = if args.record_every == 0 { Record::None } else { Record::Every(args.record_every) };
     // A recorded trajectory too large for memory is refused before it is allocated.
     if args.record_every > 0 {
