@@ -5,6 +5,9 @@
 //! - every file is written to a temporary file in the target's own directory and moved into
 //!   place with one `rename`, so the target is at every instant either the old content or the
 //!   complete new one; a folder is assembled in a temporary folder the same way;
+//! - `run --out DIR --force` on an existing folder replaces only the files `run` writes
+//!   ([`RESULT_FILES`]), each staged inside `DIR` and renamed into place under the interrupt
+//!   lock; every other entry of `DIR` (exports, the user's own files) is kept;
 //! - temporary paths are registered while they exist; on Ctrl-C (see [`install_interrupt_handler`])
 //!   they are removed and the process exits with code 130, after any rename in progress has
 //!   finished (renames run under the same lock).
@@ -173,11 +176,16 @@ pub fn timed_json(scenario: &Scenario, outcome: &PlanOutcome) -> serde_json::Val
     })
 }
 
-/// Writes `trajectories.csv`, `via_points.json`, `metrics.json`, `timed.json` and
-/// `scenario.toml` into `dir`, atomically: assembled in a temporary folder beside it, then
-/// renamed into place.
+/// The files `run --out DIR` writes, and the only ones in `DIR` it ever replaces.
+pub const RESULT_FILES: [&str; 5] =
+    ["trajectories.csv", "via_points.json", "metrics.json", "timed.json", "scenario.toml"];
+
+/// Writes [`RESULT_FILES`] into `dir`. A new `dir` is assembled in a temporary folder beside it
+/// and renamed into place. An existing folder (only with `force`) keeps everything else in it:
+/// the five files are staged inside it and each renamed over its old version, all under the
+/// interrupt lock, so Ctrl-C never leaves a mix of two runs.
 pub fn write_result_dir(dir: &Path, scenario: &Scenario, outcome: &PlanOutcome, force: bool) -> Result<()> {
-    write_dir_atomic(dir, force, |staging| {
+    let fill = |staging: &Path| {
         let via_points = serde_json::json!({
             "version": 1,
             "method": outcome.report.method,
@@ -191,21 +199,46 @@ pub fn write_result_dir(dir: &Path, scenario: &Scenario, outcome: &PlanOutcome, 
             })).collect::<Vec<_>>(),
         });
         let scenario_toml = toml::to_string(&scenario.to_file()).context("cannot serialise the scenario")?;
-        write_into(staging, "trajectories.csv", |w| write_trajectory_csv(w, scenario, outcome))?;
-        write_into(staging, "via_points.json", |w| {
+        let [trajectories, via, metrics, timed_name, scenario_name] = RESULT_FILES;
+        write_into(staging, trajectories, |w| write_trajectory_csv(w, scenario, outcome))?;
+        write_into(staging, via, |w| {
             serde_json::to_writer_pretty(&mut *w, &via_points)?;
             writeln!(w)
         })?;
-        write_into(staging, "metrics.json", |w| {
+        write_into(staging, metrics, |w| {
             serde_json::to_writer_pretty(&mut *w, &outcome.report)?;
             writeln!(w)
         })?;
         let timed = timed_json(scenario, outcome);
-        write_into(staging, "timed.json", |w| serde_json::to_writer(&mut *w, &timed).map_err(io::Error::from))?;
-        write_into(staging, "scenario.toml", |w| w.write_all(scenario_toml.as_bytes()))?;
-
+        write_into(staging, timed_name, |w| serde_json::to_writer(&mut *w, &timed).map_err(io::Error::from))?;
+        write_into(staging, scenario_name, |w| w.write_all(scenario_toml.as_bytes()))?;
         Ok(())
-    })
+    };
+    if force && dir.is_dir() { replace_in_dir(dir, &RESULT_FILES, fill) } else { write_dir_atomic(dir, force, fill) }
+}
+
+/// Replaces the files `names` of the existing folder `dir` by those `fill` writes into a
+/// registered staging folder inside `dir` (same file system); nothing else in `dir` is touched.
+/// The renames run under the interrupt lock, so Ctrl-C waits until all of them are done.
+fn replace_in_dir(dir: &Path, names: &[&str], fill: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    // Refused before anything is written, so that no rename below fails half-way for this.
+    if let Some(name) = names.iter().find(|name| dir.join(name).is_dir()) {
+        bail!("{}: is a folder where `run` writes a file; move it away", dir.join(name).display());
+    }
+    let temp = tempfile::Builder::new()
+        .prefix(TEMP_PREFIX)
+        .tempdir_in(dir)
+        .with_context(|| format!("{}: cannot create a temporary folder", dir.display()))?;
+    let staged = Staged::register(temp.keep());
+    fill(&staged.path)?;
+    let _lock = staging();
+    for name in names {
+        let target = dir.join(name);
+        fs::rename(staged.path.join(name), &target)
+            .with_context(|| format!("{}: cannot move the new file into place", target.display()))?;
+    }
+    Ok(())
+    // `staged` drops after `_lock`: it removes the now empty staging folder.
 }
 
 /// Writes a folder atomically: `fill` writes into a registered temporary folder beside `dir`,

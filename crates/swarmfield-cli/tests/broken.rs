@@ -245,11 +245,14 @@ fn an_existing_output_folder_is_kept_byte_identical_without_force() {
     assert_eq!(out.status.code(), Some(3));
     assert_eq!(fs::read(&file).unwrap(), b"keep");
 
-    // With --force the folder is replaced as a whole, and nothing temporary is left.
+    // With --force the files `run` writes are replaced, the user's own are kept, and nothing
+    // temporary is left.
     let out = bin().arg("run").arg(&scenario).arg("--out").arg(&out_dir).arg("--force").output().unwrap();
     assert!(out.status.code().is_some_and(|c| c <= 1), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(!out_dir.join("notes.txt").exists() && out_dir.join("metrics.json").exists());
-    assert!(temporaries(work.path()).is_empty());
+    assert_eq!(fs::read(out_dir.join("notes.txt")).unwrap(), b"mine");
+    assert!(out_dir.join("metrics.json").exists());
+    assert_ne!(fs::read(out_dir.join("trajectories.csv")).unwrap(), b"precious data\n");
+    assert!(temporaries(work.path()).is_empty() && temporaries(&out_dir).is_empty());
 }
 
 #[cfg(unix)]
@@ -297,4 +300,5 @@ fn ctrl_c_stops_with_130_and_leaves_old_files_identical() {
     assert!(stderr.contains("interrupted"), "{stderr}");
     assert_eq!(snapshot(&out_dir), before);
     assert!(temporaries(work.path()).is_empty(), "{:?}", temporaries(work.path()));
+    assert!(temporaries(&out_dir).is_empty(), "{:?}", temporaries(&out_dir));
 }

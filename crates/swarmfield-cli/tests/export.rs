@@ -191,3 +191,47 @@ fn run_json_reports_the_timed_trajectories() {
     assert!((r["trajectory_duration_s"].as_f64().unwrap() - r["time_s"].as_f64().unwrap()).abs() < 1e-9);
     assert!(r["drones"].as_array().unwrap().iter().all(|d| d["trajectory_source"] == "flown"));
 }
+
+/// Every file under `dir`, recursively, with its bytes.
+fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            out.extend(tree(&path));
+        } else {
+            let bytes = std::fs::read(&path).unwrap();
+            out.push((path, bytes));
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn issue11_run_out_force_replaces_its_own_files_and_keeps_the_exports() {
+    let (_tmp, dir) = result_dir();
+    let export = |args: &[&str]| swarmfield().arg("export").arg(&dir).args(args).assert().success();
+    export(&["--format", "csv"]);
+    export(&["--format", "qgc-plan", "--origin", "47.4,8.5,488"]);
+    export(&["--format", "waypoints-csv"]);
+    std::fs::write(dir.join("notes.md"), "flown on Tuesday").unwrap();
+    let own: Vec<&str> = vec!["trajectories.csv", "via_points.json", "metrics.json", "timed.json", "scenario.toml"];
+    let kept_before: Vec<_> = tree(&dir).into_iter().filter(|(p, _)| !own.iter().any(|n| p.ends_with(n))).collect();
+    let metrics_before = std::fs::read(dir.join("metrics.json")).unwrap();
+
+    let out = swarmfield().arg("run").arg(scenario("trap")).arg("--out").arg(&dir).arg("--force").output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let kept_after: Vec<_> = tree(&dir).into_iter().filter(|(p, _)| !own.iter().any(|n| p.ends_with(n))).collect();
+    assert_eq!(kept_after, kept_before, "exports and the user's files are kept byte for byte");
+    assert_ne!(std::fs::read(dir.join("metrics.json")).unwrap(), metrics_before, "run's own files are replaced");
+    let metrics: Value = serde_json::from_slice(&std::fs::read(dir.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metrics["scenario"], "trap");
+    // The user is told that the exports kept describe the previous run.
+    assert!(stderr.contains("kept timed.csv, qgc-plan, waypoints-csv"), "{stderr}");
+    // No staging folder is left inside the result folder.
+    let names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| !n.starts_with(".swarmfield")), "{names:?}");
+}

@@ -43,14 +43,26 @@ const VEHICLE_QUADROTOR: u32 = 2;
 type Format = crate::cli::ExportFormat;
 
 impl Format {
-    fn default_output(self, dir: &Path) -> PathBuf {
-        dir.join(match self {
+    /// The name of the output inside the result folder when no `-o` is given.
+    pub(crate) fn default_name(self) -> &'static str {
+        match self {
             Self::Csv => "timed.csv",
             Self::QgcPlan => "qgc-plan",
             Self::WaypointsCsv => "waypoints-csv",
             Self::Json => "result.json",
-        })
+        }
     }
+
+    fn default_output(self, dir: &Path) -> PathBuf {
+        dir.join(self.default_name())
+    }
+}
+
+/// The exports an earlier `export` left in the result folder `dir` under their default names.
+/// `run --out DIR --force` keeps them, but they describe the run before.
+pub fn exports_in(dir: &Path) -> Vec<&'static str> {
+    use clap::ValueEnum as _;
+    Format::value_variants().iter().map(|f| f.default_name()).filter(|name| dir.join(name).exists()).collect()
 }
 
 /// A geodetic origin in degrees and metres (height above the WGS84 ellipsoid).

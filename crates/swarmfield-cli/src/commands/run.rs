@@ -26,7 +26,15 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     let options = SimOptions { record, index: args.index.into() };
     let outcome = Simulation::new(&scenario, options).run();
     if let Some(dir) = &args.out {
+        let kept = super::export::exports_in(dir);
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;
+        if !kept.is_empty() {
+            eprintln!(
+                "note: {}: kept {} from an earlier export; they describe the previous run (export again to refresh them)",
+                dir.display(),
+                kept.join(", ")
+            );
+        }
     }
     let title = format!("{} - {}", scenario.name, scenario.params.method);
     write_figures(&viz::scene_view(&scenario, &outcome, &title), &args.figures)?;
