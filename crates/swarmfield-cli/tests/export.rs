@@ -36,6 +36,13 @@ fn timed(dir: &Path) -> Vec<(String, TimedTrajectory)> {
         .collect()
 }
 
+/// Half a millimetre (or ms, or mm/s): the most a value written with 3 decimals is off by.
+const HALF_MM: f64 = 5.0e-4 + 1e-9;
+
+fn within_half_mm(a: Vec3, b: Vec3) -> bool {
+    (a - b).abs().max_element() <= HALF_MM
+}
+
 fn parse_row(line: &str) -> Vec<f64> {
     line.split(',').map(|s| s.parse().unwrap()).collect()
 }
@@ -79,7 +86,7 @@ fn qgc_plans_parse_and_convert_back_within_a_centimetre() {
             let params = item["params"].as_array().unwrap();
             assert_eq!(params.len(), 7);
             let hold = params[0].as_f64().unwrap();
-            assert_eq!(hold, if k == 0 { t.start_delay_s } else { 0.0 });
+            assert!((hold - if k == 0 { t.start_delay_s } else { 0.0 }).abs() <= HALF_MM);
             let (lat, lon, rel) =
                 (params[4].as_f64().unwrap(), params[5].as_f64().unwrap(), params[6].as_f64().unwrap());
             let (e, n, u) = map_3d::geodetic2enu(
@@ -108,17 +115,25 @@ fn csv_exports_round_trip() {
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("time,drone,x,y,z,vx,vy,vz"));
     let mut rows = 0;
+    let duration = timed.iter().map(|(_, t)| t.end_time_s()).fold(0.0, f64::max);
     for line in lines {
         let (time, rest) = line.split_once(',').unwrap();
         let (id, nums) = rest.split_once(',').unwrap();
         let t: f64 = time.parse().unwrap();
         let (_, traj) = timed.iter().find(|(i, _)| i == id).unwrap();
         let v = parse_row(nums);
-        assert_eq!(Vec3::new(v[0], v[1], v[2]), traj.position(t), "{id} at {t}");
-        assert_eq!(Vec3::new(v[3], v[4], v[5]), traj.velocity(t), "{id} at {t}");
+        // A sample is taken at k / rate as computed in floating point (0.30000000000000004),
+        // or at the swarm's duration; the time column shows it to the millisecond. Where the
+        // velocity jumps (a flown trajectory's step boundaries are on that grid) only the
+        // instant itself gives the written value.
+        let grid = (t * 10.0).round() * (1.0 / 10.0);
+        let at = |s: f64| {
+            within_half_mm(Vec3::new(v[0], v[1], v[2]), traj.position(s))
+                && within_half_mm(Vec3::new(v[3], v[4], v[5]), traj.velocity(s))
+        };
+        assert!(at(grid) || at(t) || ((t - duration).abs() < 5e-4 && at(duration)), "{id} at {t}: {v:?}");
         rows += 1;
     }
-    let duration = timed.iter().map(|(_, t)| t.end_time_s()).fold(0.0, f64::max);
     assert!(rows >= timed.len() * (duration * 10.0) as usize);
     // Waypoints: x,y,z rows, no header, one file per drone.
     let wp = dir.join("wp");
@@ -126,7 +141,8 @@ fn csv_exports_round_trip() {
     for (id, t) in &timed {
         let text = std::fs::read_to_string(wp.join(format!("{id}.csv"))).unwrap();
         let back: Vec<Vec3> = text.lines().map(|l| Vec3::from_slice(&parse_row(l))).collect();
-        assert_eq!(back, t.via_points(), "{id}");
+        assert_eq!(back.len(), t.via_points().len(), "{id}");
+        assert!(back.iter().zip(t.via_points()).all(|(&a, b)| within_half_mm(a, b)), "{id}");
     }
 }
 
@@ -234,4 +250,60 @@ fn issue11_run_out_force_replaces_its_own_files_and_keeps_the_exports() {
     let names: Vec<String> =
         std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(names.iter().all(|n| !n.starts_with(".swarmfield")), "{names:?}");
+}
+
+/// The decimals of every number in a CSV line.
+fn decimals(line: &str) -> Vec<usize> {
+    line.split(',')
+        .filter(|c| c.parse::<f64>().is_ok())
+        .map(|c| c.split_once('.').map_or(0, |(_, f)| f.len()))
+        .collect()
+}
+
+#[test]
+fn issue11_exports_write_fixed_millimetre_and_millisecond_precision() {
+    let (_tmp, dir) = result_dir();
+    // The swap scenario's goals are on a circle of radius 8: 4.999999999999999-style noise shows
+    // up at full precision, never at 3 decimals.
+    swarmfield().arg("export").arg(&dir).args(["--format", "csv", "--rate", "1000"]).assert().success();
+    let text = std::fs::read_to_string(dir.join("timed.csv")).unwrap();
+    let mut last_time = -1.0;
+    for line in text.lines().skip(1) {
+        assert_eq!(decimals(line), vec![3; 7], "{line}");
+        assert!(!line.contains("-0.000"), "{line}");
+        let t: f64 = line.split(',').next().unwrap().parse().unwrap();
+        assert!(t >= last_time, "times never go back: {line}");
+        last_time = t;
+    }
+    // At 1000 Hz no two samples share a millisecond: each time has one row per drone.
+    let times: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    let mut distinct = times.clone();
+    distinct.dedup();
+    assert_eq!(times.len(), distinct.len() * timed(&dir).len());
+    swarmfield().arg("export").arg(&dir).args(["--format", "csv", "--rate", "1001", "-o", "x.csv"]).assert().code(2);
+
+    swarmfield().arg("export").arg(&dir).args(["--format", "waypoints-csv"]).assert().success();
+    for (id, _) in timed(&dir) {
+        let text = std::fs::read_to_string(dir.join("waypoints-csv").join(format!("{id}.csv"))).unwrap();
+        assert!(text.lines().all(|l| decimals(l) == vec![3; 3]), "{id}: {text}");
+    }
+
+    swarmfield()
+        .arg("export")
+        .arg(&dir)
+        .args(["--format", "qgc-plan", "--origin", "47.397742,8.545594,488"])
+        .assert()
+        .success();
+    for (id, _) in timed(&dir) {
+        let text = std::fs::read_to_string(dir.join("qgc-plan").join(format!("{id}.plan"))).unwrap();
+        let plan: Value = serde_json::from_str(&text).unwrap();
+        let places = |v: &Value| v.to_string().split_once('.').map_or(0, |(_, f)| f.len());
+        for item in plan["mission"]["items"].as_array().unwrap() {
+            let p = item["params"].as_array().unwrap();
+            assert!(places(&p[4]) <= 9 && places(&p[5]) <= 9, "{id}: {p:?}");
+            assert!(places(&p[6]) <= 3 && places(&item["Altitude"]) <= 3, "{id}: {p:?}");
+        }
+        let home = plan["mission"]["plannedHomePosition"].as_array().unwrap();
+        assert!(places(&home[0]) <= 9 && places(&home[1]) <= 9 && places(&home[2]) <= 3, "{home:?}");
+    }
 }

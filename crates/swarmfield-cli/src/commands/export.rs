@@ -13,6 +13,12 @@
 //!
 //! Every output is staged next to its target and moved into place with one rename; an
 //! existing output is only replaced with `--force`.
+//!
+//! **Precision.** The tool formats write fixed precision, so that a CSV never shows binary noise
+//! such as `4.999999999999999` for 5: positions, altitudes and lengths in metres with 3
+//! decimals (mm), times in seconds with 3 decimals (ms), velocities in m/s with 3 decimals
+//! (mm/s), latitude and longitude in degrees with 9 decimals (about 0.1 mm). The `json` format
+//! copies the result folder's values at full precision (its timed pieces are exact).
 
 use crate::cli::ExportArgs;
 use crate::exit::{self, Failure};
@@ -28,6 +34,12 @@ use swarmfield::timing::TimedTrajectory;
 
 /// Most rows the `csv` export writes (about 5 GB of text).
 const MAX_CSV_ROWS: f64 = 5.0e7;
+/// Highest `--rate` (Hz): one sample per millisecond, the resolution of the time column.
+const MAX_RATE_HZ: f64 = 1000.0;
+/// Decimals of metres, seconds and metres per second: mm, ms, mm/s.
+const METRE_DECIMALS: usize = 3;
+/// Decimals of latitude and longitude in degrees: 1e-9 degree is at most 0.11 mm.
+const DEGREE_DECIMALS: usize = 9;
 /// Version of the `json` export.
 pub const RESULT_JSON_VERSION: u32 = 1;
 /// MAV_CMD_NAV_WAYPOINT.
@@ -190,8 +202,11 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
         (Some(_), _) => return Err(Failure::input(anyhow!("--origin applies only to --format qgc-plan"))),
         (None, _) => None,
     };
-    if format == Format::Csv && !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 10_000.0) {
-        return Err(Failure::input(anyhow!("--rate {}: must be a number in (0, 10000] Hz", args.rate)));
+    if format == Format::Csv && !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= MAX_RATE_HZ) {
+        return Err(Failure::input(anyhow!(
+            "--rate {}: must be a number in (0, {MAX_RATE_HZ}] Hz (times are written to the millisecond)",
+            args.rate
+        )));
     }
     let result = ResultDir::load(&args.result_dir)?;
     if format == Format::Csv {
@@ -228,16 +243,45 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
     Ok(exit::SUCCESS)
 }
 
-/// `time,drone,x,y,z,vx,vy,vz` every `1 / rate` s from 0 to the swarm's duration.
+/// `v` with `decimals` fixed decimals, never `-0.000`.
+fn fixed(v: f64, decimals: usize) -> String {
+    let text = format!("{v:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_owned(),
+        _ => text,
+    }
+}
+
+/// `v` rounded to `decimals` decimals, for JSON numbers: the nearest double to a decimal of that
+/// many places, which serde_json prints with at most that many.
+fn rounded(v: f64, decimals: i32) -> f64 {
+    let scale = 10f64.powi(decimals);
+    let r = (v * scale).round() / scale;
+    if r == 0.0 { 0.0 } else { r }
+}
+
+/// `x,y,z` in mm precision.
+fn fixed_point(p: Vec3) -> String {
+    let m = |v| fixed(v, METRE_DECIMALS);
+    format!("{},{},{}", m(p.x), m(p.y), m(p.z))
+}
+
+/// `time,drone,x,y,z,vx,vy,vz` every `1 / rate` s from 0 to the swarm's duration, and at the
+/// duration itself. A sample whose time rounds to the same millisecond as the next one (the
+/// last grid point just before the duration) is left out, so times strictly increase.
 fn sampled_csv(r: &ResultDir, rate_hz: f64) -> String {
     let end = r.duration_s();
     let samples: Vec<Vec<(f64, Vec3, Vec3)>> = r.timed.iter().map(|d| d.trajectory.sample(rate_hz, end)).collect();
+    let times: Vec<String> =
+        samples.first().map(|s| s.iter().map(|&(t, _, _)| fixed(t, METRE_DECIMALS)).collect()).unwrap_or_default();
     let mut csv = String::from("time,drone,x,y,z,vx,vy,vz\n");
-    let rows = samples.first().map_or(0, Vec::len);
-    for k in 0..rows {
+    for (k, time) in times.iter().enumerate() {
+        if times.get(k + 1) == Some(time) {
+            continue;
+        }
         for (d, s) in r.timed.iter().zip(&samples) {
-            let (t, p, v) = s[k];
-            let _ = writeln!(csv, "{t},{},{},{},{},{},{},{}", d.id, p.x, p.y, p.z, v.x, v.y, v.z);
+            let (_, p, v) = s[k];
+            let _ = writeln!(csv, "{time},{},{},{}", d.id, fixed_point(p), fixed_point(v));
         }
     }
     csv
@@ -267,7 +311,7 @@ fn per_drone(r: &ResultDir, ext: &str, render: impl Fn(&ResultDir, usize) -> Str
 fn waypoints_csv(r: &ResultDir, i: usize) -> String {
     let mut csv = String::new();
     for p in r.timed[i].trajectory.via_points() {
-        let _ = writeln!(csv, "{},{},{}", p.x, p.y, p.z);
+        let _ = writeln!(csv, "{}", fixed_point(p));
     }
     csv
 }
@@ -281,21 +325,22 @@ fn qgc_plan(r: &ResultDir, i: usize, origin: Origin) -> String {
     let params = &r.scenario.params;
     let t = &r.timed[i].trajectory;
     let home = origin.to_geodetic(Vec3::new(t.start.x, t.start.y, 0.0));
+    let (deg, m) = (DEGREE_DECIMALS as i32, METRE_DECIMALS as i32);
     let items: Vec<Value> = t
         .via_points()
         .iter()
         .enumerate()
         .map(|(k, &p)| {
             let (lat, lon, h) = origin.to_geodetic(p);
-            let rel = h - home.2;
-            let hold = if k == 0 { t.start_delay_s } else { 0.0 };
+            let (lat, lon, rel) = (rounded(lat, deg), rounded(lon, deg), rounded(h - home.2, m));
+            let hold = rounded(if k == 0 { t.start_delay_s } else { 0.0 }, m);
             json!({
                 "type": "SimpleItem",
                 "autoContinue": true,
                 "command": MAV_CMD_NAV_WAYPOINT,
                 "doJumpId": k + 1,
                 "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                "params": [hold, params.shortcut_buffer, 0.0, Value::Null, lat, lon, rel],
+                "params": [hold, rounded(params.shortcut_buffer, m), 0.0, Value::Null, lat, lon, rel],
                 "Altitude": rel,
                 "AltitudeMode": 1,
                 "AMSLAltAboveTerrain": Value::Null,
@@ -313,7 +358,7 @@ fn qgc_plan(r: &ResultDir, i: usize, origin: Origin) -> String {
             "cruiseSpeed": params.max_speed,
             "hoverSpeed": params.max_speed,
             "globalPlanAltitudeMode": 1,
-            "plannedHomePosition": [home.0, home.1, home.2],
+            "plannedHomePosition": [rounded(home.0, deg), rounded(home.1, deg), rounded(home.2, m)],
             "items": items,
         },
         "geoFence": { "circles": [], "polygons": [], "version": 2 },
@@ -392,4 +437,27 @@ fn write_dir_atomic(dir: &Path, files: &[(String, String)], force: bool) -> Resu
         }
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_precision_hides_binary_noise_and_negative_zero() {
+        assert_eq!(fixed(4.999_999_999_999_999, 3), "5.000");
+        assert_eq!(fixed(-5.0, 3), "-5.000");
+        assert_eq!(fixed(-0.000_4, 3), "0.000");
+        assert_eq!(fixed(-0.000_6, 3), "-0.001");
+        assert_eq!(fixed(18.900_000_000_000_002, 3), "18.900");
+    }
+
+    #[test]
+    fn rounded_numbers_print_with_at_most_their_decimals() {
+        let show = |v: f64| serde_json::to_string(&json!(v)).unwrap();
+        assert_eq!(show(rounded(5.000_000_000_300_247, 3)), "5.0");
+        assert_eq!(show(rounded(47.397_742_123_456_78, 9)), "47.397742123");
+        assert_eq!(show(rounded(-0.000_1, 3)), "0.0");
+        assert_eq!(show(rounded(8.545_594_000_000_001, 9)), "8.545594");
+    }
 }
