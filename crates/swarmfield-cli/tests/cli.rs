@@ -393,3 +393,37 @@ fn issue11_an_unsupported_figure_extension_is_bad_input_found_before_planning() 
     swarmfield().arg("run").arg(scenario("trap.toml")).arg("--plot").arg(&png).assert().success();
     assert!(png.exists());
 }
+
+#[test]
+fn issue11_bench_validates_every_argument() {
+    let small = ["--drones", "10", "--obstacles", "0"];
+    for (args, fragment) in [
+        (&["--neighbours", "1e-300"][..], "--neighbours 1e-300: must be a number in [0.001, 200]"),
+        (&["--neighbours", "nan"], "--neighbours NaN: must be"),
+        (&["--neighbours", "inf"], "--neighbours inf: must be"),
+        (&["--neighbours", "201"], "--neighbours 201: must be"),
+        (&["--steps", "0"], "--steps 0: must be 1 to"),
+        (&["--threads", "0"], "--threads 0: must be 1 to 4096"),
+        (&["--threads", "100000"], "--threads 100000: must be 1 to 4096"),
+    ] {
+        let out = swarmfield().arg("bench").args(small).args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(fragment), "{args:?}: {stderr}");
+        assert!(out.stdout.is_empty(), "{args:?}: no figures for a refused run");
+    }
+    let out = swarmfield().args(["bench", "--drones", "0"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--drones 0: must be 1 to"));
+    // The sparsest swarm accepted still does the work asked for.
+    let out = swarmfield()
+        .arg("bench")
+        .args(small)
+        .args(["--neighbours", "0.001", "--steps", "3", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["steps"], 3);
+    assert!(v["agent_steps_per_s"].as_f64().unwrap() > 0.0);
+}

@@ -25,6 +25,20 @@ pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
     Ok(scenario)
 }
 
+/// Most worker threads `--threads` accepts: more than any machine's cores, few enough that the
+/// pool can always start.
+pub const MAX_THREADS: usize = 4096;
+
+/// Checks a `--threads` value: 1 to [`MAX_THREADS`] (absent: rayon's default, one per core).
+pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, Failure> {
+    match threads {
+        Some(t) if !(1..=MAX_THREADS).contains(&t) => {
+            Err(Failure::input(anyhow::anyhow!("--threads {t}: must be 1 to {MAX_THREADS}")))
+        }
+        t => Ok(t),
+    }
+}
+
 /// Refuses, before any work starts, a figure name without a supported image extension (bad
 /// input, exit 2) and existing figure files unless `force` (exit 3).
 pub fn check_figures(figures: &FigureArgs, force: bool) -> Result<(), Failure> {

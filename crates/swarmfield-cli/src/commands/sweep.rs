@@ -53,10 +53,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
     let methods = parse_methods(&args.methods)?;
     let (shard, shards) = parse_shard(args.shard.as_deref())?;
     let seeds = args.seeds.as_deref().map(parse_seeds).transpose()?;
-    let threads = match args.threads {
-        Some(0) => return Err(Failure::input(anyhow!("--threads 0: must be at least 1"))),
-        t => t,
-    };
+    let threads = super::check_threads(args.threads)?;
     let m = methods.len();
     let part = |total_scenes: usize| {
         let total = (total_scenes * m) as u128;
