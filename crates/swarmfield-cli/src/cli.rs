@@ -74,6 +74,10 @@ pub struct RunArgs {
     /// first and last; 0 keeps none (constant memory per drone; `full` then skips the shortcut).
     #[arg(long, value_name = "K", default_value_t = 1)]
     pub record_every: usize,
+    /// Worker threads, 1 to 4096 (default: one per core); results are bit-identical for any
+    /// number.
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
     /// Figures and replay page.
     #[command(flatten)]
     pub figures: FigureArgs,

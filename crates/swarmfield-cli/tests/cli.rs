@@ -427,3 +427,46 @@ fn issue11_bench_validates_every_argument() {
     assert_eq!(v["steps"], 3);
     assert!(v["agent_steps_per_s"].as_f64().unwrap() > 0.0);
 }
+
+/// A block of 300 drones (above the planner's parallel threshold of 256) flying 23 units along
+/// +x past one sphere, so that the steps fan out over the threads.
+fn big_swarm(dir: &Path) -> PathBuf {
+    let mut text =
+        String::from("name = \"block\"\nseed = 3\n\n[[obstacles]]\ncenter = [12.0, 14.0, 19.0]\nradius = 3.0\n\n");
+    for i in 0..300 {
+        let (y, z) = (f64::from(i % 15) * 2.0, f64::from(i / 15) * 2.0);
+        text.push_str(&format!("[[drones]]\nstart = [0.0, {y}, {z}]\ngoal = [23.0, {y}, {z}]\n\n"));
+    }
+    let path = dir.join("block.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn issue11_run_threads_gives_bit_identical_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = big_swarm(dir.path());
+    let mut outputs = Vec::new();
+    for threads in ["1", "3"] {
+        let out_dir = dir.path().join(format!("t{threads}"));
+        let out = swarmfield()
+            .arg("run")
+            .arg(&path)
+            .args(["--json", "--threads", threads, "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert!(out.status.code().is_some_and(|c| c <= 1), "{}", String::from_utf8_lossy(&out.stderr));
+        let files: Vec<Vec<u8>> = ["trajectories.csv", "timed.json", "via_points.json"]
+            .iter()
+            .map(|f| std::fs::read(out_dir.join(f)).unwrap())
+            .collect();
+        outputs.push((out.stdout, files));
+    }
+    let v: Value = serde_json::from_slice(&outputs[0].0).unwrap();
+    assert!(v["steps"].as_u64().unwrap() > 10, "a flight long enough to compare: {}", v["steps"]);
+    assert_eq!(outputs[0], outputs[1], "--threads 1 and 3 must agree byte for byte");
+    let out = swarmfield().arg("run").arg(&path).args(["--threads", "0"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--threads 0: must be 1 to 4096"));
+}

@@ -39,6 +39,20 @@ pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, Failure> {
     }
 }
 
+/// Runs `work` on a rayon pool of `threads` workers (`None`: the global pool, one per core).
+pub fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> Result<T, Failure> {
+    match threads {
+        None => Ok(work()),
+        Some(t) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| Failure::output(anyhow::anyhow!("cannot start {t} worker threads: {e}")))?;
+            Ok(pool.install(work))
+        }
+    }
+}
+
 /// Refuses, before any work starts, a figure name without a supported image extension (bad
 /// input, exit 2) and existing figure files unless `force` (exit 3).
 pub fn check_figures(figures: &FigureArgs, force: bool) -> Result<(), Failure> {

@@ -9,6 +9,7 @@ use swarmfield::{SimOptions, Simulation};
 
 /// Runs the command.
 pub fn run(args: &RunArgs) -> Result<u8, Failure> {
+    let threads = super::check_threads(args.threads)?;
     let mut scenario = load_scenario(&args.scenario)?;
     if let Some(m) = args.method {
         scenario.params.method = m.into();
@@ -24,7 +25,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             .map_err(Failure::input)?;
     }
     let options = SimOptions { record, index: args.index.into() };
-    let outcome = Simulation::new(&scenario, options).run();
+    let outcome = super::with_threads(threads, || Simulation::new(&scenario, options).run())?;
     if let Some(dir) = &args.out {
         let kept = super::export::exports_in(dir);
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;

@@ -83,11 +83,6 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
     let writer = Mutex::new(file);
     let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
 
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        builder = builder.num_threads(t);
-    }
-    let pool = builder.build().map_err(|e| Failure::output(anyhow!("cannot start worker threads: {e}")))?;
     interrupt::install();
 
     let bar = ProgressBar::with_draw_target(Some(pending.len() as u64), ProgressDrawTarget::stderr());
@@ -97,7 +92,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
         bar.set_style(style.progress_chars("=> "));
     }
     let ran = AtomicUsize::new(0);
-    pool.install(|| {
+    super::with_threads(threads, || {
         pending.par_iter().for_each(|&(i, method)| {
             if interrupt::requested() || write_error.lock().is_ok_and(|e| e.is_some()) {
                 return;
@@ -120,7 +115,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
                 }
             }
         });
-    });
+    })?;
     bar.finish_and_clear();
     if let Some(e) = write_error.into_inner().ok().flatten() {
         return Err(Failure::output(e));
