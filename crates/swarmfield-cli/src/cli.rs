@@ -4,6 +4,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use swarmfield::Method;
+use swarmfield::scenario::Override;
 use swarmfield::spatial::IndexKind;
 
 /// Plan collision-free 3D paths for drone formations with an improved artificial potential field.
@@ -46,6 +47,11 @@ pub struct ScenarioArgs {
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Override one key of the file before it is validated, e.g. `planner.dt=0.02`,
+    /// `planner.method=escape`, `drones[0].goal=[20, 0, 5]` (VALUE is TOML; a bare word is a
+    /// string); repeatable, later ones win.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
+    pub set: Vec<Override>,
 }
 
 /// `swarmfield run`.
@@ -119,6 +125,9 @@ pub struct CompareArgs {
 pub struct ValidateArgs {
     /// Scenario file (.toml or .json).
     pub scenario: PathBuf,
+    /// Override one key of the file before it is validated, as `run --set`.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
+    pub set: Vec<Override>,
 }
 
 /// `swarmfield bench`.
@@ -251,6 +260,10 @@ pub struct SweepArgs {
     /// Name written as `family` in every line (default: the family or the folder's name).
     #[arg(long)]
     pub label: Option<String>,
+    /// Override one key of every scenario before it is validated, as `run --set` (not
+    /// `planner.method`: that is `--methods`); use a new --label or --out for new overrides.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
+    pub set: Vec<Override>,
     /// Generator options (family sweeps only).
     #[command(flatten)]
     pub options: GenOptionArgs,

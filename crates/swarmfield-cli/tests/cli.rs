@@ -470,3 +470,73 @@ fn issue11_run_threads_gives_bit_identical_results() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--threads 0: must be 1 to 4096"));
 }
+
+#[test]
+fn issue11_set_overrides_are_applied_before_validation_like_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    // `--set` gives exactly what writing the value into the file gives.
+    let text = std::fs::read_to_string(scenario("trap.toml")).unwrap();
+    let edited = dir.path().join("trap.toml");
+    std::fs::write(&edited, text.replace("[planner]\n", "[planner]\nmax_speed = 1.25\ndt = 0.04\n")).unwrap();
+    let (_, from_file) = run_json(&edited, &[]);
+    let (_, from_set) =
+        run_json(&scenario("trap.toml"), &["--set", "planner.max_speed=1.25", "--set", "planner.dt=0.04"]);
+    let (_, plain) = run_json(&scenario("trap.toml"), &[]);
+    assert_eq!(from_set, from_file);
+    assert_ne!(from_set["steps"], plain["steps"], "the overrides change the plan");
+    // A bare word is a string; later overrides win; --method still wins over planner.method.
+    let (_, v) =
+        run_json(&scenario("trap.toml"), &["--set", "planner.method=modified", "--set", "planner.method=escape"]);
+    assert_eq!(v["method"], "escape");
+    let (_, v) = run_json(&scenario("trap.toml"), &["--set", "planner.method=escape", "--method", "classical"]);
+    assert_eq!(v["method"], "classical");
+
+    // Bad keys and values exit 2 in the validate format, naming the override.
+    for (args, fragment) in [
+        (&["--set", "planner.dt=-1"][..], "trap.toml: --set planner.dt = -1: must be in (0, 1] seconds"),
+        (&["--set", "planner.dtt=0.1"], "--set planner.dtt = 0.1: unknown field; did you mean `dt`?"),
+        (
+            &["--set", "planner.dt=fast"],
+            "--set planner.dt = \"fast\": invalid type: expected a number, found string \"fast\"",
+        ),
+        (&["--set", "planner.dt=[1,"], "--set planner.dt = [1,: is not a TOML value"),
+        (
+            &["--set", "drones[3].goal=[0, 0, 5]"],
+            "--set drones[3].goal = [0, 0, 5]: there is no drones[3] (drones has 1 entry)",
+        ),
+        (
+            &["--set", "planner.stall_goal_distance=0.15"],
+            "--set planner.stall_goal_distance = 0.15: must be at least twice",
+        ),
+        (&["--set", "planner.dt"], "--set <KEY=VALUE>': must be KEY=VALUE"),
+    ] {
+        for cmd in ["run", "validate"] {
+            let out = swarmfield().arg(cmd).arg(scenario("trap.toml")).args(args).output().unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{cmd} {args:?}: {stderr}");
+            assert!(stderr.contains(fragment), "{cmd} {args:?}: {stderr}");
+            assert!(out.stdout.is_empty(), "{cmd} {args:?}");
+        }
+    }
+    // The file's own problems are still listed, located, beside the override's.
+    let broken = dir.path().join("broken.toml");
+    std::fs::write(&broken, text.replace("[planner]\n", "[planner]\nmax_speed = -2.0\n")).unwrap();
+    let out = swarmfield().arg("validate").arg(&broken).args(["--set", "planner.dt=0"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("broken.toml:7:1: planner.max_speed = -2: must be > 0"), "{stderr}");
+    assert!(stderr.contains("broken.toml: --set planner.dt = 0: must be in (0, 1] seconds"), "{stderr}");
+
+    // compare runs all four methods: an override of the method is refused, others apply.
+    let out =
+        swarmfield().arg("compare").arg(scenario("trap.toml")).args(["--set", "planner.method=full"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--set planner.method=full: compare chooses the method"));
+    let out = swarmfield()
+        .args(["compare", "--json"])
+        .arg(scenario("trap.toml"))
+        .args(["--set", "planner.max_speed=1.25"])
+        .output()
+        .unwrap();
+    let reports: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(reports[3]["steps"], run_json(&edited, &["--set", "planner.dt=0.05"]).1["steps"]);
+}

@@ -343,3 +343,55 @@ fn method_claims_hold_on_every_family() {
         }
     }
 }
+
+#[test]
+fn issue11_sweep_set_applies_to_every_job_and_is_validated() {
+    let dir = tmp();
+    let out = dir.path().join("set.jsonl");
+    sweep(&["gnron", "--seeds", "2..4", "--methods", "full", "--set", "planner.max_speed=1.5"], &out).success();
+    // Each line equals `run --json --set ...` on the generated scene (family sweeps)...
+    for seed in [2, 3] {
+        let scene = dir.path().join(format!("g{seed}.toml"));
+        bin().args(["gen", "gnron", "--seed", &seed.to_string(), "-o"]).arg(&scene).assert().success();
+        let ran = bin().args(["run", "--json", "--set", "planner.max_speed=1.5"]).arg(&scene).output().unwrap();
+        let mut ran: Value = serde_json::from_slice(&ran.stdout).unwrap();
+        ran["family"] = "gnron".into();
+        ran["seed"] = seed.into();
+        let line = lines(&out).into_iter().find(|l| l["seed"] == seed).unwrap();
+        assert_eq!(line, ran, "seed {seed}");
+        let plain = bin().args(["run", "--json"]).arg(&scene).output().unwrap();
+        let plain: Value = serde_json::from_slice(&plain.stdout).unwrap();
+        assert_ne!(line["steps"], plain["steps"], "seed {seed}: the override changed the plan");
+    }
+    // ... and to a folder's files.
+    let folder = dir.path().join("scenes");
+    std::fs::create_dir(&folder).unwrap();
+    std::fs::copy(dir.path().join("g3.toml"), folder.join("g3.toml")).unwrap();
+    let folder_out = dir.path().join("folder.jsonl");
+    sweep(&[folder.to_str().unwrap(), "--methods", "full", "--set", "planner.max_speed=1.5"], &folder_out).success();
+    let line = &lines(&folder_out)[0];
+    assert_eq!(line["steps"], lines(&out).into_iter().find(|l| l["seed"] == 3).unwrap()["steps"]);
+
+    // A bad override is refused before any job runs, naming it; the method is --methods' job.
+    let bad = dir.path().join("bad.jsonl");
+    let refused = bin()
+        .args(["sweep", "gnron", "--seeds", "0..2", "--set", "planner.max_sped=1"])
+        .arg("--out")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--set planner.max_sped = 1: unknown field; did you mean `max_speed`?"), "{stderr}");
+    assert!(!bad.exists() || std::fs::read(&bad).unwrap().is_empty());
+    let refused = bin()
+        .args(["sweep", "gnron", "--seeds", "0..2", "--set", "planner.method=full"])
+        .arg("--out")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&refused.stderr).contains("--set planner.method=full: sweep chooses the method itself")
+    );
+}

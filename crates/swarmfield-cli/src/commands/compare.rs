@@ -8,6 +8,7 @@ use swarmfield::{Method, PlanOutcome, RunReport, SimOptions, Simulation};
 
 /// Runs the command. Exit code 0 when `full` succeeds.
 pub fn run(args: &CompareArgs) -> Result<u8, Failure> {
+    super::refuse_method_override(&args.scenario.set, "compare", "it runs all four")?;
     let scenario = load_scenario(&args.scenario)?;
     if let Some(path) = &args.plot {
         super::check_image_name("--plot", path)?;

@@ -6,7 +6,7 @@ use crate::exit::{self, Failure};
 use anyhow::{Context, anyhow};
 use swarmfield::Scenario;
 use swarmfield::generate::{Family, GenOptions, generate};
-use swarmfield::scenario::ScenarioFile;
+use swarmfield::scenario::{Override, ScenarioFile};
 
 /// Parses a family name.
 pub fn parse_family(name: &str) -> Result<Family, Failure> {
@@ -48,12 +48,17 @@ fn flags(o: &GenOptionArgs) -> String {
     out
 }
 
-/// Generates and validates one scene.
-pub fn scene(family: Family, seed: u64, options: &GenOptions) -> Result<(ScenarioFile, Scenario), Failure> {
+/// Generates one scene and validates it with the `overrides` (`sweep --set`) applied.
+pub fn scene(
+    family: Family,
+    seed: u64,
+    options: &GenOptions,
+    overrides: &[Override],
+) -> Result<(ScenarioFile, Scenario), Failure> {
     let file = generate(family, seed, options).map_err(Failure::input)?;
     let name = format!("{family}-{seed}");
     // A generator bug must never hand out an invalid scene.
-    let scenario = Scenario::from_file(&file, &name).map_err(Failure::input)?;
+    let scenario = Scenario::from_file_with(&file, &name, overrides).map_err(Failure::input)?;
     Ok((file, scenario))
 }
 
@@ -66,7 +71,7 @@ pub fn run(args: &GenArgs) -> Result<u8, Failure> {
     {
         return Err(Failure::output(anyhow!("{}: already exists; pass --force to replace it", path.display())));
     }
-    let (file, _) = scene(family, args.seed, &options(&args.options))?;
+    let (file, _) = scene(family, args.seed, &options(&args.options), &[])?;
     let body = toml::to_string(&file).context("cannot serialise the scenario").map_err(Failure::output)?;
     let text = format!("# swarmfield gen {family} --seed {}{}\n{body}", args.seed, flags(&args.options));
     match &args.output {

@@ -15,14 +15,24 @@ use crate::cli::{FigureArgs, ScenarioArgs};
 use crate::exit::Failure;
 use crate::viz;
 use swarmfield::Scenario;
+use swarmfield::scenario::Override;
 
-/// Loads and validates the scenario, then applies the command-line overrides.
+/// Loads the scenario with its `--set` overrides and validates it, then applies `--seed`.
 pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
-    let mut scenario = Scenario::from_path(&args.scenario).map_err(Failure::input)?;
+    let mut scenario = Scenario::from_path_with(&args.scenario, &args.set).map_err(Failure::input)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }
     Ok(scenario)
+}
+
+/// Refuses `--set planner.method=...` where the command chooses the methods itself (`compare`
+/// runs all four, `sweep` those of `--methods`): the override would be silently replaced.
+pub fn refuse_method_override(overrides: &[Override], command: &str, instead: &str) -> Result<(), Failure> {
+    match overrides.iter().find(|o| o.key() == "planner.method") {
+        Some(o) => Err(Failure::input(anyhow::anyhow!("--set {o}: {command} chooses the method itself; {instead}"))),
+        None => Ok(()),
+    }
 }
 
 /// Most worker threads `--threads` accepts: more than any machine's cores, few enough that the

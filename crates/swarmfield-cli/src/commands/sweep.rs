@@ -28,6 +28,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use swarmfield::scenario::Override;
 use swarmfield::sim::Record;
 use swarmfield::{Method, Scenario, SimOptions, Simulation};
 
@@ -51,6 +52,7 @@ type Key = (String, u64, Option<String>, String);
 /// outcomes), 2 on bad input, 3 when the output cannot be written, 130 after Ctrl-C.
 pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
     let methods = parse_methods(&args.methods)?;
+    super::refuse_method_override(&args.set, "sweep", "list the methods with --methods")?;
     let (shard, shards) = parse_shard(args.shard.as_deref())?;
     let seeds = args.seeds.as_deref().map(parse_seeds).transpose()?;
     let threads = super::check_threads(args.threads)?;
@@ -174,7 +176,7 @@ fn load_scenes(
 ) -> Result<(usize, Vec<Scene>, usize), Failure> {
     let dir = Path::new(&args.source);
     if dir.is_dir() {
-        let scenes = load_folder(dir, args.label.as_deref(), seeds)?;
+        let scenes = load_folder(dir, args.label.as_deref(), seeds, &args.set)?;
         let count = scenes.len();
         return Ok((0, scenes, count));
     }
@@ -189,14 +191,19 @@ fn load_scenes(
     let (from, to) = needed(count);
     let scenes = (a + from as u64..a + to as u64)
         .map(|seed| {
-            let (_, scenario) = scene(family, seed, &opts)?;
+            let (_, scenario) = scene(family, seed, &opts, &args.set)?;
             Ok(Scene { family: label.clone(), seed, file: None, scenario })
         })
         .collect::<Result<Vec<_>, Failure>>()?;
     Ok((from, scenes, count))
 }
 
-fn load_folder(dir: &Path, label: Option<&str>, seeds: Option<(u64, u64)>) -> Result<Vec<Scene>, Failure> {
+fn load_folder(
+    dir: &Path,
+    label: Option<&str>,
+    seeds: Option<(u64, u64)>,
+    overrides: &[Override],
+) -> Result<Vec<Scene>, Failure> {
     let label = label.map_or_else(
         || dir.file_name().map_or_else(|| "files".to_owned(), |n| n.to_string_lossy().into_owned()),
         str::to_owned,
@@ -215,7 +222,7 @@ fn load_folder(dir: &Path, label: Option<&str>, seeds: Option<(u64, u64)>) -> Re
     let mut problems = Vec::new();
     for path in &files {
         let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-        match Scenario::from_path(path) {
+        match Scenario::from_path_with(path, overrides) {
             Ok(scenario) => match seeds {
                 None => scenes.push(Scene { family: label.clone(), seed: scenario.seed, file: Some(name), scenario }),
                 Some((a, b)) => {

@@ -6,7 +6,7 @@ use swarmfield::Scenario;
 
 /// Runs the command.
 pub fn run(args: &ValidateArgs) -> Result<u8, Failure> {
-    let scenario = Scenario::from_path(&args.scenario).map_err(Failure::input)?;
+    let scenario = Scenario::from_path_with(&args.scenario, &args.set).map_err(Failure::input)?;
     crate::output::print_stdout(&format!(
         "{}: ok ({} drones, {} obstacles, method {})\n",
         args.scenario.display(),

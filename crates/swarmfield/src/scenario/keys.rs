@@ -22,6 +22,17 @@ pub(super) trait Node: Clone + Sized {
     fn entries(&self) -> Option<Vec<(&str, &Self)>>;
     /// The items when this is an array.
     fn items(&self) -> Option<&[Self]>;
+    /// Whether this is a table.
+    fn is_table(&self) -> bool {
+        self.entries().is_some()
+    }
+    /// The value of `key` when this is a table that has it.
+    fn entry_mut(&mut self, key: &str) -> Option<&mut Self>;
+    /// Item `i` when this is an array that long.
+    fn item_mut(&mut self, i: usize) -> Option<&mut Self>;
+    /// Sets `key` to `value` (replacing its value, keeping its place); `false` when this is not
+    /// a table.
+    fn insert(&mut self, key: &str, value: Self) -> bool;
     /// A table built from entries.
     fn table(entries: Vec<(String, Self)>) -> Self;
     /// An array built from items.

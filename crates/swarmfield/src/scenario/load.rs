@@ -10,6 +10,7 @@
 //! Problems are then given the line and column of their key and sorted by position.
 
 use super::keys::{self, Node};
+use super::overrides::{self, Applied, Override, covers};
 use super::tree::{self, LineIndex, TomlNode};
 use super::{Scenario, ScenarioFile, validate};
 use crate::error::{Error, Location, Problem, Result};
@@ -59,7 +60,7 @@ fn too_large(source_name: &str, size: String) -> Error {
     }
 }
 
-pub(super) fn from_path(path: &Path) -> Result<Scenario> {
+pub(super) fn from_path(path: &Path, overrides: &[Override]) -> Result<Scenario> {
     let name = path.display().to_string();
     let io = |source| Error::Io { path: name.clone(), source };
     // What the path is comes first: a missing file or a folder is not a question of extension.
@@ -94,17 +95,20 @@ pub(super) fn from_path(path: &Path) -> Result<Scenario> {
             message: "the file is not valid UTF-8 text".into(),
         }
     })?;
-    from_text(&text, format, &name)
+    from_text(&text, format, &name, overrides)
 }
 
-/// Parses and validates `text`, reporting every problem with its location.
-pub(super) fn from_text(text: &str, format: Format, source_name: &str) -> Result<Scenario> {
+/// Parses `text`, applies the overrides and validates the result, reporting every problem with
+/// its location.
+pub(super) fn from_text(text: &str, format: Format, source_name: &str, overrides: &[Override]) -> Result<Scenario> {
     if text.len() as u64 > MAX_FILE_BYTES {
         return Err(too_large(source_name, format!("{} bytes", text.len())));
     }
     let lines = LineIndex::new(text);
     match format {
         Format::Toml => {
+            // Before the document, so that the values parsed from them live as long as it does.
+            let sources = overrides::toml_sources(overrides);
             let root = toml::de::DeTable::parse(text).map_err(|e| {
                 let location = e.span().map_or(Location { line: 1, column: 1 }, |s| lines.location(s.start));
                 Error::Parse {
@@ -113,13 +117,16 @@ pub(super) fn from_text(text: &str, format: Format, source_name: &str) -> Result
                     message: with_source_line(e.message().trim(), text, location),
                 }
             })?;
-            let root: TomlNode<'_> = toml::Spanned::new(root.span(), toml::de::DeValue::Table(root.into_inner()));
-            checked(&root, source_name, |paths| {
+            let mut root: TomlNode<'_> = toml::Spanned::new(root.span(), toml::de::DeValue::Table(root.into_inner()));
+            let mut early = Vec::new();
+            let values = overrides::toml_values(overrides, &sources);
+            let applied = overrides::apply(&mut root, overrides, values, &mut early);
+            checked(&root, source_name, early, &applied, |paths| {
                 paths.iter().map(|p| tree::toml_offset(&root, p).map(|o| lines.location(o))).collect()
             })
         }
         Format::Json => {
-            let root: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            let mut root: serde_json::Value = serde_json::from_str(text).map_err(|e| {
                 let location = Location { line: e.line().max(1), column: e.column().max(1) };
                 Error::Parse {
                     source_name: source_name.to_owned(),
@@ -127,7 +134,10 @@ pub(super) fn from_text(text: &str, format: Format, source_name: &str) -> Result
                     message: with_source_line(&e.to_string(), text, location),
                 }
             })?;
-            checked(&root, source_name, |paths| {
+            let mut early = Vec::new();
+            let values = overrides::json_values(overrides, &overrides::toml_sources(overrides));
+            let applied = overrides::apply(&mut root, overrides, values, &mut early);
+            checked(&root, source_name, early, &applied, |paths| {
                 let offsets = tree::json_offsets(text, paths);
                 paths.iter().map(|p| tree::lookup(&offsets, p).map(|o| lines.location(o))).collect()
             })
@@ -146,10 +156,41 @@ fn with_source_line(message: &str, text: &str, location: Location) -> String {
     }
 }
 
-/// Passes 2 and 3 on a parsed tree; `locate` maps key paths to locations.
+/// Validates an in-memory file with overrides: the file as a JSON document, then the same passes
+/// as a file's text, without locations.
+pub(super) fn from_file(file: &ScenarioFile, source_name: &str, overrides: &[Override]) -> Result<Scenario> {
+    if overrides.is_empty() {
+        return validate::validate(file, source_name);
+    }
+    // JSON has no NaN or infinity (they become null): when the document does not decode back to
+    // the same file, the plain validation names the value that does not convert.
+    let document = serde_json::to_value(file).ok().filter(|v| v.decode::<ScenarioFile>().as_ref() == Ok(file));
+    let Some(mut root) = document else {
+        validate::validate(file, source_name)?;
+        return Err(Error::Invalid {
+            source_name: source_name.to_owned(),
+            problems: vec![Problem {
+                path: "(file)".into(),
+                value: String::new(),
+                rule: "cannot apply the overrides: the scenario does not convert to a document".into(),
+                location: None,
+            }],
+        });
+    };
+    let mut early = Vec::new();
+    let values = overrides::json_values(overrides, &overrides::toml_sources(overrides));
+    let applied = overrides::apply(&mut root, overrides, values, &mut early);
+    checked(&root, source_name, early, &applied, |paths| vec![None; paths.len()])
+}
+
+/// Passes 2 and 3 on a parsed tree; `locate` maps key paths to locations. `early` are the
+/// problems of overrides that could not be applied; `applied` says which paths came from the
+/// ones that were.
 fn checked<N: Node>(
     root: &N,
     source_name: &str,
+    early: Vec<Problem>,
+    applied: &Applied,
     locate: impl FnOnce(&[&str]) -> Vec<Option<Location>>,
 ) -> Result<Scenario> {
     let mut problems = Vec::new();
@@ -175,7 +216,7 @@ fn checked<N: Node>(
     };
     if let Some(file) = file {
         match validate::validate(&file, source_name) {
-            Ok(scenario) if problems.is_empty() => return Ok(scenario),
+            Ok(scenario) if problems.is_empty() && early.is_empty() => return Ok(scenario),
             Ok(_) => {}
             Err(Error::Invalid { problems: semantic, .. }) => {
                 // A key the structural pass already reported (and dropped) may look missing now.
@@ -190,12 +231,9 @@ fn checked<N: Node>(
     for (p, loc) in problems.iter_mut().zip(locations) {
         p.location = p.location.or(loc);
     }
+    applied.relabel(&mut problems);
+    problems.extend(early);
     // By position in the file; problems without one (whole-file rules) last.
     problems.sort_by_key(|p| p.location.map_or((usize::MAX, usize::MAX), |l| (l.line, l.column)));
     Err(Error::Invalid { source_name: source_name.to_owned(), problems })
-}
-
-/// Whether a problem at `outer` covers one at `inner` (the same key or a key below it).
-fn covers(outer: &str, inner: &str) -> bool {
-    inner.strip_prefix(outer).is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
 }

@@ -9,6 +9,7 @@ mod formation;
 mod keys;
 mod load;
 mod motion;
+mod overrides;
 mod shapes;
 mod tree;
 mod validate;
@@ -16,6 +17,7 @@ mod validate;
 pub use file::{DistanceOrOff, DroneFile, FormationFile, ObstacleFile, PlannerFile, ScenarioFile};
 pub use load::{Format, MAX_FILE_BYTES};
 pub use motion::{Motion, Waypoint};
+pub use overrides::Override;
 pub use validate::{
     MAX_DRONES, MAX_MAGNITUDE, MAX_OBSTACLES, MAX_RECORDED_SAMPLES, MAX_STEPS, MIN_INFLUENCE_DISTANCE,
     check_record_budget,
@@ -74,7 +76,27 @@ impl Scenario {
     /// [`crate::Error::Io`], [`crate::Error::UnsupportedFormat`], [`crate::Error::Parse`] or
     /// [`crate::Error::Invalid`] listing every problem.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
-        load::from_path(path.as_ref())
+        load::from_path(path.as_ref(), &[])
+    }
+
+    /// Reads a scenario file, applies `overrides` to it (in order) and validates the result,
+    /// so an overridden value meets the rules of the file's values; its problems are reported
+    /// under `--set KEY` (see [`Override`]).
+    ///
+    /// ```
+    /// use swarmfield::Scenario;
+    /// use swarmfield::scenario::Override;
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/trap.toml");
+    /// let s = Scenario::from_path_with(path, &[Override::parse("planner.dt=0.02").unwrap()]).unwrap();
+    /// assert_eq!(s.params.dt, 0.02);
+    /// let err = Scenario::from_path_with(path, &[Override::parse("planner.dt=-1").unwrap()]).unwrap_err();
+    /// assert!(err.to_string().contains("--set planner.dt = -1: must be in (0, 1] seconds"));
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Scenario::from_path`].
+    pub fn from_path_with(path: impl AsRef<Path>, overrides: &[Override]) -> Result<Self> {
+        load::from_path(path.as_ref(), overrides)
     }
 
     /// Parses and validates scenario text in the given format; `source_name` names it in errors.
@@ -94,7 +116,7 @@ impl Scenario {
     /// # Errors
     /// [`crate::Error::Parse`] or [`crate::Error::Invalid`].
     pub fn from_str_as(text: &str, format: Format, source_name: &str) -> Result<Self> {
-        load::from_text(text, format, source_name)
+        load::from_text(text, format, source_name, &[])
     }
 
     /// Validates an in-memory scenario file.
@@ -103,6 +125,26 @@ impl Scenario {
     /// [`crate::Error::Invalid`] listing every problem.
     pub fn from_file(file: &ScenarioFile, source_name: &str) -> Result<Self> {
         validate::validate(file, source_name)
+    }
+
+    /// Applies `overrides` to an in-memory scenario file and validates the result (problems have
+    /// no location; those of an override are under `--set KEY`).
+    ///
+    /// ```
+    /// use swarmfield::Scenario;
+    /// use swarmfield::scenario::{DroneFile, Override, ScenarioFile};
+    /// let file = ScenarioFile {
+    ///     drones: vec![DroneFile { start: Some([0.0; 3]), goal: Some([5.0, 0.0, 0.0]), ..DroneFile::default() }],
+    ///     ..ScenarioFile::default()
+    /// };
+    /// let s = Scenario::from_file_with(&file, "gen", &[Override::parse("planner.max_speed=1.5").unwrap()]).unwrap();
+    /// assert_eq!(s.params.max_speed, 1.5);
+    /// ```
+    ///
+    /// # Errors
+    /// [`crate::Error::Invalid`] listing every problem.
+    pub fn from_file_with(file: &ScenarioFile, source_name: &str, overrides: &[Override]) -> Result<Self> {
+        load::from_file(file, source_name, overrides)
     }
 
     /// The scenario as a file structure with every key written out (for saving a resolved

@@ -33,6 +33,31 @@ impl Node for TomlNode<'_> {
         }
     }
 
+    fn entry_mut(&mut self, key: &str) -> Option<&mut Self> {
+        match self.get_mut() {
+            DeValue::Table(t) => t.get_mut(key),
+            _ => None,
+        }
+    }
+
+    fn item_mut(&mut self, i: usize) -> Option<&mut Self> {
+        match self.get_mut() {
+            DeValue::Array(a) => a.get_mut(i),
+            _ => None,
+        }
+    }
+
+    fn insert(&mut self, key: &str, value: Self) -> bool {
+        let DeValue::Table(t) = self.get_mut() else { return false };
+        match t.get_mut(key) {
+            Some(old) => *old = value,
+            None => {
+                t.insert(Spanned::new(0..0, Cow::Owned(key.to_owned())), value);
+            }
+        }
+        true
+    }
+
     fn table(entries: Vec<(String, Self)>) -> Self {
         let mut t = DeTable::new();
         for (k, v) in entries {
@@ -83,6 +108,20 @@ impl Node for serde_json::Value {
         self.as_array().map(Vec::as_slice)
     }
 
+    fn entry_mut(&mut self, key: &str) -> Option<&mut Self> {
+        self.as_object_mut()?.get_mut(key)
+    }
+
+    fn item_mut(&mut self, i: usize) -> Option<&mut Self> {
+        self.as_array_mut()?.get_mut(i)
+    }
+
+    fn insert(&mut self, key: &str, value: Self) -> bool {
+        let Some(map) = self.as_object_mut() else { return false };
+        map.insert(key.to_owned(), value);
+        true
+    }
+
     fn table(entries: Vec<(String, Self)>) -> Self {
         Self::Object(entries.into_iter().collect())
     }
@@ -102,14 +141,14 @@ impl Node for serde_json::Value {
 
 /// One step of a key path.
 #[derive(Debug, PartialEq)]
-enum Segment {
+pub(super) enum Segment {
     Key(String),
     Index(usize),
 }
 
 /// Splits `drones[3].goal` into `drones`, `3`, `goal`; a quoted key (`planner."a.b"`, see
 /// [`super::keys::join`]) is one segment.
-fn segments(path: &str) -> Vec<Segment> {
+pub(super) fn segments(path: &str) -> Vec<Segment> {
     let mut out = Vec::new();
     let bytes = path.as_bytes();
     let mut i = 0;
