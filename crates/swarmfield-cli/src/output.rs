@@ -225,11 +225,7 @@ fn replace_in_dir(dir: &Path, names: &[&str], fill: impl FnOnce(&Path) -> Result
     if let Some(name) = names.iter().find(|name| dir.join(name).is_dir()) {
         bail!("{}: is a folder where `run` writes a file; move it away", dir.join(name).display());
     }
-    let temp = tempfile::Builder::new()
-        .prefix(TEMP_PREFIX)
-        .tempdir_in(dir)
-        .with_context(|| format!("{}: cannot create a temporary folder", dir.display()))?;
-    let staged = Staged::register(temp.keep());
+    let staged = staging_folder_in(dir)?;
     fill(&staged.path)?;
     let _lock = staging();
     for name in names {
@@ -239,6 +235,15 @@ fn replace_in_dir(dir: &Path, names: &[&str], fill: impl FnOnce(&Path) -> Result
     }
     Ok(())
     // `staged` drops after `_lock`: it removes the now empty staging folder.
+}
+
+/// A new registered temporary folder in `parent` (removed on drop and on Ctrl-C).
+fn staging_folder_in(parent: &Path) -> Result<Staged> {
+    let temp = tempfile::Builder::new()
+        .prefix(TEMP_PREFIX)
+        .tempdir_in(parent)
+        .with_context(|| format!("{}: cannot create a temporary folder", parent.display()))?;
+    Ok(Staged::register(temp.keep()))
 }
 
 /// Writes a folder atomically: `fill` writes into a registered temporary folder beside `dir`,
@@ -255,11 +260,7 @@ pub fn write_dir_atomic(dir: &Path, force: bool, fill: impl FnOnce(&Path) -> Res
     }
     let parent = parent_of(dir);
     fs::create_dir_all(parent).with_context(|| format!("{}: cannot create", parent.display()))?;
-    let temp = tempfile::Builder::new()
-        .prefix(TEMP_PREFIX)
-        .tempdir_in(parent)
-        .with_context(|| format!("{}: cannot create a temporary folder", parent.display()))?;
-    let staged = Staged::register(temp.keep());
+    let staged = staging_folder_in(parent)?;
     fill(&staged.path)?;
 
     let _lock = staging();

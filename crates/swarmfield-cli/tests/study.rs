@@ -374,24 +374,16 @@ fn issue11_sweep_set_applies_to_every_job_and_is_validated() {
 
     // A bad override is refused before any job runs, naming it; the method is --methods' job.
     let bad = dir.path().join("bad.jsonl");
-    let refused = bin()
-        .args(["sweep", "gnron", "--seeds", "0..2", "--set", "planner.max_sped=1"])
-        .arg("--out")
-        .arg(&bad)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&refused.stderr);
-    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    let refused = |set: &str| {
+        let out =
+            bin().args(["sweep", "gnron", "--seeds", "0..2", "--set", set]).arg("--out").arg(&bad).output().unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (code, stderr) = refused("planner.max_sped=1");
+    assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("--set planner.max_sped = 1: unknown field; did you mean `max_speed`?"), "{stderr}");
     assert!(!bad.exists() || std::fs::read(&bad).unwrap().is_empty());
-    let refused = bin()
-        .args(["sweep", "gnron", "--seeds", "0..2", "--set", "planner.method=full"])
-        .arg("--out")
-        .arg(&bad)
-        .output()
-        .unwrap();
-    assert_eq!(refused.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&refused.stderr).contains("--set planner.method=full: sweep chooses the method itself")
-    );
+    let (code, stderr) = refused("planner.method=full");
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("--set planner.method=full: sweep chooses the method itself"), "{stderr}");
 }
