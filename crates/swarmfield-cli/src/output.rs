@@ -338,7 +338,8 @@ mod tests {
         assert!(err.is_err());
         assert_eq!(fs::read(&path).unwrap(), b"old");
         assert!(temp_names(dir.path()).is_empty());
-        assert!(staging().is_empty());
+        // Only this test's paths: the other tests of this binary register theirs at the same time.
+        assert!(staging().iter().all(|p| !p.starts_with(dir.path())));
     }
 
     #[test]
