@@ -50,6 +50,22 @@ fn assert_no_panic(output: &str, path: &Path) {
     }
 }
 
+/// A word like `MAX_MAGNITUDE` (upper-case letters joined by underscores) in `text`, if any.
+fn constant_name(text: &str) -> Option<&str> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).find(|w| {
+        w.contains('_')
+            && w.split('_')
+                .all(|part| part.len() >= 2 && part.chars().all(|c| c.is_ascii_uppercase() || c.is_ascii_digit()))
+    })
+}
+
+#[test]
+fn issue11_constant_names_are_recognised() {
+    assert_eq!(constant_name("at most 1e9 (MAX_MAGNITUDE)"), Some("MAX_MAGNITUDE"));
+    assert_eq!(constant_name("planner.max_steps = 5: must be > 0"), None);
+    assert_eq!(constant_name("drones[0].start = [10, 0, 0]: lies inside obstacles[1]"), None);
+}
+
 #[test]
 fn every_broken_scenario_is_refused_with_key_and_rule() {
     let cases = cases();
@@ -66,6 +82,10 @@ fn every_broken_scenario_is_refused_with_key_and_rule() {
             if !text.contains(fragment.as_str()) {
                 failures.push(format!("{} ({what}): output lacks {fragment:?}\n{text}", path.display()));
             }
+        }
+        // Rules are said with their numbers, never by the name of a constant in the code.
+        if let Some(name) = constant_name(&text) {
+            failures.push(format!("{} ({what}): message names the constant {name}\n{text}", path.display()));
         }
         // Every message names the file it is about.
         let name = path.file_name().unwrap().to_string_lossy();
@@ -107,7 +127,7 @@ fn files_that_cannot_be_read_are_bad_input() {
         (dir.path().join("absent.toml"), "absent.toml"),
         (dir.path().join("s.yaml"), "unsupported scenario format"),
         (dir.path().join("binary.toml"), "not valid UTF-8"),
-        (dir.path().join("huge.toml"), "MAX_FILE_BYTES"),
+        (dir.path().join("huge.toml"), "scenario files are limited to 64 MiB"),
     ];
     fs::write(dir.path().join("s.yaml"), "a: 1").unwrap();
     fs::write(dir.path().join("binary.toml"), b"name = \"\xff\xfe\"\n").unwrap();
@@ -119,7 +139,30 @@ fn files_that_cannot_be_read_are_bad_input() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{}: {stderr}", path.display());
         assert!(stderr.contains(fragment), "{}: {stderr}", path.display());
+        assert_eq!(constant_name(&stderr), None, "{stderr}");
         assert_no_panic(&stderr, &path);
+    }
+}
+
+#[test]
+fn issue11_a_missing_file_and_a_folder_are_named_once_and_plainly() {
+    let dir = tempfile::tempdir().unwrap();
+    let absent = dir.path().join("absent.toml");
+    let out = bin().arg("validate").arg(&absent).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.matches("os error 2").count(), 1, "the OS error once: {stderr}");
+    // Also without an extension: missing, not an unsupported format.
+    let out = bin().arg("run").arg(dir.path().join("absent")).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("No such file") && !stderr.contains("unsupported"), "{stderr}");
+    for cmd in ["validate", "run", "compare"] {
+        let out = bin().arg(cmd).arg(dir.path()).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {stderr}");
+        assert!(stderr.contains("is a folder, not a scenario file"), "{cmd}: {stderr}");
+        assert!(!stderr.contains("unsupported scenario format"), "{cmd}: {stderr}");
     }
 }
 
@@ -150,7 +193,11 @@ fn a_recording_too_large_for_memory_is_refused_before_planning() {
     let out = bin().arg("run").arg(&path).timeout(Duration::from_secs(60)).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("planner.max_steps") && stderr.contains("MAX_RECORDED_SAMPLES"), "{stderr}");
+    assert!(
+        stderr.contains("planner.max_steps") && stderr.contains("more than the 50000000 a run may hold"),
+        "{stderr}"
+    );
+    assert_eq!(constant_name(&stderr), None, "{stderr}");
 }
 
 /// Every file under `dir` with its bytes, for byte-identity checks.
@@ -198,11 +245,14 @@ fn an_existing_output_folder_is_kept_byte_identical_without_force() {
     assert_eq!(out.status.code(), Some(3));
     assert_eq!(fs::read(&file).unwrap(), b"keep");
 
-    // With --force the folder is replaced as a whole, and nothing temporary is left.
+    // With --force the files `run` writes are replaced, the user's own are kept, and nothing
+    // temporary is left.
     let out = bin().arg("run").arg(&scenario).arg("--out").arg(&out_dir).arg("--force").output().unwrap();
     assert!(out.status.code().is_some_and(|c| c <= 1), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(!out_dir.join("notes.txt").exists() && out_dir.join("metrics.json").exists());
-    assert!(temporaries(work.path()).is_empty());
+    assert_eq!(fs::read(out_dir.join("notes.txt")).unwrap(), b"mine");
+    assert!(out_dir.join("metrics.json").exists());
+    assert_ne!(fs::read(out_dir.join("trajectories.csv")).unwrap(), b"precious data\n");
+    assert!(temporaries(work.path()).is_empty() && temporaries(&out_dir).is_empty());
 }
 
 #[cfg(unix)]
@@ -250,4 +300,5 @@ fn ctrl_c_stops_with_130_and_leaves_old_files_identical() {
     assert!(stderr.contains("interrupted"), "{stderr}");
     assert_eq!(snapshot(&out_dir), before);
     assert!(temporaries(work.path()).is_empty(), "{:?}", temporaries(work.path()));
+    assert!(temporaries(&out_dir).is_empty(), "{:?}", temporaries(&out_dir));
 }

@@ -38,7 +38,7 @@ pub const MAX_RECORDED_SAMPLES: u64 = 50_000_000;
 /// use swarmfield::scenario::check_record_budget;
 /// assert!(check_record_budget(5, 20_000, 1).is_ok());
 /// let err = check_record_budget(100_000, 10_000, 1).unwrap_err();
-/// assert!(err.to_string().contains("MAX_RECORDED_SAMPLES"));
+/// assert!(err.to_string().contains("50000000 a run may hold"));
 /// assert!(check_record_budget(100_000, 10_000, 1000).is_ok());
 /// ```
 ///
@@ -53,7 +53,8 @@ pub fn check_record_budget(drones: usize, max_steps: usize, every: usize) -> Res
             value: max_steps.to_string(),
             rule: format!(
                 "recording {drones} drone(s) for up to {max_steps} steps keeps {samples} samples, more than \
-                 MAX_RECORDED_SAMPLES ({MAX_RECORDED_SAMPLES}, about 2.4 GB); lower planner.max_steps"
+                 the {MAX_RECORDED_SAMPLES} a run may hold in memory (about 2.4 GB); lower planner.max_steps or \
+                 record fewer of the steps"
             ),
         });
     }
@@ -65,6 +66,11 @@ pub(super) struct Checker {
 }
 
 impl Checker {
+    /// Whether a problem was already found at `path`.
+    pub(super) fn has_problem(&self, path: &str) -> bool {
+        self.problems.iter().any(|p| p.path == path)
+    }
+
     pub(super) fn push(&mut self, path: impl Into<String>, value: impl Into<String>, rule: impl Into<String>) {
         self.problems.push(Problem { path: path.into(), value: value.into(), rule: rule.into(), location: None });
     }
@@ -83,7 +89,7 @@ impl Checker {
             self.push(path, fmt_num(v), "must be a finite number");
             default
         } else if v.abs() > MAX_MAGNITUDE {
-            self.push(path, fmt_num(v), format!("must be at most {MAX_MAGNITUDE:e} in magnitude (MAX_MAGNITUDE)"));
+            self.push(path, fmt_num(v), format!("must be at most {MAX_MAGNITUDE:e} in magnitude"));
             default
         } else if ok(v) {
             v
@@ -111,11 +117,7 @@ impl Checker {
             self.push(path, fmt_point(v), "every coordinate must be a finite number");
             None
         } else if v.iter().any(|c| c.abs() > MAX_MAGNITUDE) {
-            self.push(
-                path,
-                fmt_point(v),
-                format!("every coordinate must be at most {MAX_MAGNITUDE:e} in magnitude (MAX_MAGNITUDE)"),
-            );
+            self.push(path, fmt_point(v), format!("every coordinate must be at most {MAX_MAGNITUDE:e} in magnitude"));
             None
         } else {
             Some(Vec3::from_array(v))
@@ -158,20 +160,21 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
         return Err(Error::Invalid { source_name: source_name.to_owned(), problems: c.problems });
     }
 
-    let obstacles: Vec<Option<Obstacle>> =
-        file.obstacles.iter().enumerate().map(|(j, o)| obstacle(&mut c, j, o)).collect();
+    // Each valid obstacle keeps its index in the file, so that a problem found against it names
+    // the right `obstacles[j]` even when an earlier entry was invalid and left out.
+    let numbered: Vec<(usize, Obstacle)> =
+        file.obstacles.iter().enumerate().filter_map(|(j, o)| obstacle(&mut c, j, o).map(|o| (j, o))).collect();
     let has_formation = file.formation.is_some();
     let mut drones: Vec<Option<Drone>> =
         file.drones.iter().enumerate().map(|(i, d)| drone(&mut c, i, d, has_formation)).collect();
-    let obstacles: Vec<Obstacle> = obstacles.into_iter().flatten().collect();
     let formation =
         file.formation.as_ref().and_then(|f| super::formation::resolve(&mut c, f, &params, &file.drones, &mut drones));
 
     check_ids(&mut c, &file.drones);
     let complete: Vec<(usize, &Drone)> =
         drones.iter().enumerate().filter_map(|(i, d)| d.as_ref().map(|d| (i, d))).collect();
-    check_clear_of_obstacles(&mut c, &complete, &obstacles, params.safety_radius);
-    super::shapes::check_goals_clear_of_resting(&mut c, &complete, &obstacles, params.safety_radius);
+    check_clear_of_obstacles(&mut c, &complete, &numbered, params.safety_radius);
+    super::shapes::check_goals_clear_of_resting(&mut c, &complete, &numbered, params.safety_radius);
     check_separation(&mut c, &complete, params.safety_radius, "start", |d| d.start);
     check_separation(&mut c, &complete, params.safety_radius, "goal", |d| d.goal);
 
@@ -186,7 +189,7 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
             name: file.name.clone().unwrap_or_else(|| "unnamed".to_owned()),
             seed: file.seed.unwrap_or(0),
             params,
-            obstacles,
+            obstacles: numbered.into_iter().map(|(_, o)| o).collect(),
             drones: drones.into_iter().flatten().collect(),
             formation,
         })
@@ -226,7 +229,7 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
             p.influence_distance,
             d.influence_distance,
             |v| v >= MIN_INFLUENCE_DISTANCE,
-            "must be >= 1e-6 (MIN_INFLUENCE_DISTANCE): the repulsion grows as 1/rho0^3",
+            "must be >= 1e-6: the repulsion grows as 1/rho0^3",
         ),
         safety_radius: c.number("planner.safety_radius", p.safety_radius, d.safety_radius, positive, gt0),
         goal_tolerance: c.number("planner.goal_tolerance", p.goal_tolerance, d.goal_tolerance, positive, gt0),
@@ -276,16 +279,64 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
     out.escape.gain = c.number("planner.escape_gain", p.escape_gain, d.escape.gain, positive, gt0);
     out.escape.radius = c.number("planner.escape_radius", p.escape_radius, d.escape.radius, positive, gt0);
     out.escape.max_steps = c.count("planner.escape_max_steps", p.escape_max_steps, d.escape.max_steps, 1, 1_000_000);
-    if p.stall_goal_distance.is_some() && out.stall.goal_distance <= out.goal_tolerance {
+    relations(c, p, &mut out);
+    out
+}
+
+/// Rules between planner keys, checked once each key is valid on its own.
+///
+/// - `stall_goal_distance >= 2 goal_tolerance`: no stall is declared within it of the goal, and
+///   a drone that converges slowly just outside the tolerance must not be pushed away as
+///   stalled. When it is not given, its default is raised to twice the tolerance.
+/// - `goal_weight_saturation` `R > influence_distance` (`rho0`): within `R` of its goal a
+///   drone's repulsion carries the paper's weight `rho_g^p` and its exact gradient, so the
+///   weight is the paper's at least within `rho0` of the goal, where obstacles that sit near a
+///   goal (GNRON) act (docs/ALGORITHM.md section 2). The problem is put on the key the file
+///   sets: `R` when it is given, else `rho0` (against the default `R`).
+fn relations(c: &mut Checker, p: &PlannerFile, out: &mut PlannerParams) {
+    // A rule between two keys is only checked when both are valid on their own: compared with a
+    // default standing in for an invalid value, it would only add noise.
+    let valid = |c: &Checker, keys: &[&str]| keys.iter().all(|k| !c.has_problem(k));
+    let tolerance = out.goal_tolerance;
+    if p.stall_goal_distance.is_none() {
+        out.stall.goal_distance = out.stall.goal_distance.max(2.0 * tolerance);
+    } else if valid(c, &["planner.goal_tolerance", "planner.stall_goal_distance"])
+        && out.stall.goal_distance < 2.0 * tolerance
+    {
         c.push(
             "planner.stall_goal_distance",
             fmt_num(out.stall.goal_distance),
-            format!("must exceed planner.goal_tolerance ({})", out.goal_tolerance),
+            format!(
+                "must be at least twice planner.goal_tolerance (2 x {} = {}): no stall is declared this close \
+                 to the goal, and a drone converging just outside the tolerance is not stalled",
+                fmt_num(tolerance),
+                fmt_num(2.0 * tolerance)
+            ),
         );
-    } else if p.stall_goal_distance.is_none() {
-        out.stall.goal_distance = out.stall.goal_distance.max(2.0 * out.goal_tolerance);
     }
-    out
+    let (saturation, rho0) = ("planner.goal_weight_saturation", "planner.influence_distance");
+    if let Some(r) = out.goal_weight_saturation
+        && r <= out.influence_distance
+        && valid(c, &[saturation, rho0])
+    {
+        let why = "so that the goal weight is the paper's exact rho_g^p at least within rho0 of the goal";
+        if p.goal_weight_saturation.is_some() {
+            c.push(
+                saturation,
+                fmt_num(r),
+                format!("must exceed {rho0} ({}), {why}; or \"off\"", fmt_num(out.influence_distance)),
+            );
+        } else {
+            c.push(
+                rho0,
+                fmt_num(out.influence_distance),
+                format!(
+                    "must be below {saturation} ({}, its default), {why}; set {saturation} above it, or to \"off\"",
+                    fmt_num(r)
+                ),
+            );
+        }
+    }
 }
 
 fn obstacle(c: &mut Checker, j: usize, o: &ObstacleFile) -> Option<Obstacle> {
@@ -301,11 +352,7 @@ fn obstacle(c: &mut Checker, j: usize, o: &ObstacleFile) -> Option<Obstacle> {
                 }
                 Some(r) if r.is_finite() && r > 0.0 && r <= MAX_MAGNITUDE => Some(r),
                 Some(r) => {
-                    c.push(
-                        format!("{base}.radius"),
-                        fmt_num(r),
-                        "must be a finite number > 0 and at most 1e9 (MAX_MAGNITUDE)",
-                    );
+                    c.push(format!("{base}.radius"), fmt_num(r), "must be a finite number > 0 and at most 1e9");
                     None
                 }
             };
@@ -357,30 +404,35 @@ fn check_ids(c: &mut Checker, drones: &[DroneFile]) {
     }
 }
 
-/// Starts and goals closer to an obstacle than the safety radius. Obstacles are sorted by the
-/// low x of their bounding box, so each point only looks at those whose box can reach it: near
-/// linear for spread-out scenes, exact for any shape (the test is the shape's own distance).
-fn check_clear_of_obstacles(c: &mut Checker, drones: &[(usize, &Drone)], obstacles: &[Obstacle], safety_radius: Real) {
-    let mut order: Vec<(Real, Real, usize)> = obstacles
+/// Starts and goals closer to an obstacle than the safety radius. `obstacles` are the valid ones,
+/// each with its index in the file. They are sorted by the low x of their bounding box, so each
+/// point only looks at those whose box can reach it: near linear for spread-out scenes, exact for
+/// any shape (the test is the shape's own distance).
+fn check_clear_of_obstacles(
+    c: &mut Checker,
+    drones: &[(usize, &Drone)],
+    obstacles: &[(usize, Obstacle)],
+    safety_radius: Real,
+) {
+    let mut order: Vec<(Real, Real, usize, &Obstacle)> = obstacles
         .iter()
-        .enumerate()
         .map(|(j, o)| {
             let b = o.shape.aabb();
-            (b.min.x, b.max.x, j)
+            (b.min.x, b.max.x, *j, o)
         })
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-    let widest = order.iter().map(|&(lo, hi, _)| hi - lo).fold(0.0, Real::max);
+    let widest = order.iter().map(|&(lo, hi, _, _)| hi - lo).fold(0.0, Real::max);
     for &(i, d) in drones {
         for (key, p) in [("start", d.start), ("goal", d.goal)] {
             // Candidates: boxes with min.x in [p.x - r - widest, p.x + r]. A moving obstacle may
             // pass a goal (the drone steps aside); it must not hold a start.
-            let first = order.partition_point(|&(lo, _, _)| lo < p.x - safety_radius - widest);
+            let first = order.partition_point(|&(lo, _, _, _)| lo < p.x - safety_radius - widest);
             let hit = order[first..]
                 .iter()
-                .take_while(|&&(lo, _, _)| lo <= p.x + safety_radius)
-                .filter(|&&(_, _, j)| key == "start" || !obstacles[j].is_moving())
-                .map(|&(_, _, j)| (j, obstacles[j].shape.distance(p).distance))
+                .take_while(|&&(lo, _, _, _)| lo <= p.x + safety_radius)
+                .filter(|&&(_, _, _, o)| key == "start" || !o.is_moving())
+                .map(|&(_, _, j, o)| (j, o.shape.distance(p).distance))
                 .filter(|&(_, dist)| dist < safety_radius)
                 .min_by_key(|&(j, _)| j);
             if let Some((j, dist)) = hit {
