@@ -48,26 +48,83 @@ fn swap_full_keeps_separation() {
     assert!(sep >= 2.0 * s.params.safety_radius, "min separation {sep}");
 }
 
+/// Allowance for rounding when two sums of the same path's step lengths are compared: each of
+/// the `steps` additions rounds by at most one unit in the last place of the running total, so
+/// two sums of the same lengths (or a chord and the steps it replaces, when they are collinear)
+/// differ by at most `steps * EPSILON` times the total, and we allow twice that.
+fn rounding(length: f64, steps: usize) -> f64 {
+    2.0 * steps as f64 * f64::EPSILON * length
+}
+
 #[test]
-fn paper_full_succeeds_and_shortens_by_ten_percent() {
-    let s = bundled("paper");
-    let full = run(&s, Method::Full);
+fn paper_full_succeeds_and_shortens_every_meandering_path() {
+    let mut s = bundled("paper");
+    s.params.method = Method::Full;
+    let outcome = Simulation::new(&s, SimOptions::default()).run();
+    let full = &outcome.report;
     assert!(full.success, "{full:?}");
     assert!(full.shortcut_keeps_buffer);
-    assert!(full.optimized_length <= 0.9 * full.path_length, "{} vs {}", full.optimized_length, full.path_length);
+    let end = &outcome.trajectory.frames.last().expect("a recorded flight").positions;
+    // The shortened path keeps the flight's ends and replaces runs of flown steps by chords
+    // between flown points, so by the triangle inequality it is never longer than the flown
+    // path and never shorter than the straight line from the start to the last flown point.
+    // Every flight of this scene bends around its spheres (the flown path is longer than that
+    // line), and a bend away from the obstacles' buffers is cut, so each drone's path must get
+    // strictly shorter.
+    let mut meandering = 0;
+    for (i, d) in full.drones.iter().enumerate() {
+        let shortened = &outcome.shortened[i];
+        assert_eq!(shortened.points.first(), Some(&s.drones[i].start), "{}", d.id);
+        assert_eq!(shortened.points.last(), Some(&end[i]), "{}", d.id);
+        assert_eq!(shortened.length, d.optimized_length, "{}", d.id);
+        let tol = rounding(d.path_length, full.steps);
+        let chord = s.drones[i].start.distance(end[i]);
+        assert!(
+            d.optimized_length <= d.path_length + tol,
+            "{}: shortened {} > flown {}",
+            d.id,
+            d.optimized_length,
+            d.path_length
+        );
+        assert!(d.optimized_length >= chord - tol, "{}: shortened {} < straight {chord}", d.id, d.optimized_length);
+        if d.path_length > chord + tol {
+            meandering += 1;
+            assert!(
+                d.optimized_length < d.path_length - tol,
+                "{}: the flown path meanders ({} > straight {chord}) but is not shortened",
+                d.id,
+                d.path_length
+            );
+        }
+    }
+    assert_eq!(meandering, s.drones.len(), "every drone of the paper scene bends around a sphere");
     let classical = run(&s, Method::Classical);
     assert!(!classical.success, "the paper's stage 1: classical fails");
 }
 
 #[test]
 fn full_flies_exactly_the_escape_flight() {
-    let s = bundled("paper");
-    let escape = run(&s, Method::Escape);
-    let full = run(&s, Method::Full);
-    assert_eq!(escape.steps, full.steps);
-    assert_eq!(escape.path_length, full.path_length);
-    for (e, f) in escape.drones.iter().zip(&full.drones) {
-        assert!(f.optimized_length <= e.path_length + 1e-9);
+    // `full` is `escape` plus a shortcut computed after the flight: the flight itself, escapes
+    // included, must be the same bit for bit. Only scenes where escapes fire can show it.
+    for name in ["trap", "swap"] {
+        let mut s = bundled(name);
+        s.params.method = Method::Escape;
+        let escape = Simulation::new(&s, SimOptions::default()).run();
+        s.params.method = Method::Full;
+        let full = Simulation::new(&s, SimOptions::default()).run();
+        assert!(escape.report.escapes > 0, "{name}: no escape fires, so the test would show nothing");
+        assert_eq!(full.report.escapes, escape.report.escapes, "{name}");
+        assert_eq!(full.escapes, escape.escapes, "{name}: the escapes differ");
+        assert_eq!(full.trajectory, escape.trajectory, "{name}: the flights differ");
+        assert_eq!(full.report.steps, escape.report.steps, "{name}");
+        assert_eq!(full.report.path_length, escape.report.path_length, "{name}");
+        assert!(escape.shortened.is_empty() && full.shortened.len() == s.drones.len(), "{name}");
+        for (e, f) in escape.report.drones.iter().zip(&full.report.drones) {
+            assert_eq!(e.path_length, f.path_length, "{name} {}", e.id);
+            assert_eq!(e.optimized_length, e.path_length, "{name} {}: escape does not shorten", e.id);
+            let tol = rounding(e.path_length, escape.report.steps);
+            assert!(f.optimized_length <= e.path_length + tol, "{name} {}", e.id);
+        }
     }
 }
 
