@@ -47,10 +47,28 @@ fn run_json_is_identical_twice() {
 }
 
 #[test]
-fn optimized_length_equals_path_length_without_shortcut() {
-    let (_, v) = run_json(&scenario("paper.toml"), &["--method", "escape"]);
-    for d in v["drones"].as_array().unwrap() {
-        assert_eq!(d["optimized_length"], d["path_length"]);
+fn optimized_length_is_the_shortened_length_under_full_and_the_flown_one_otherwise() {
+    // Without a shortcut the key repeats the flown length. That alone cannot fail (the report
+    // copies `path_length` when nothing is shortened), so the same flight is also run under
+    // `full`: its `optimized_length` must come from the shortcut, shorter where the shortcut
+    // shortens (every drone of paper.toml meanders around a sphere).
+    let f64_of = |v: &Value, key: &str| v[key].as_f64().unwrap_or_else(|| panic!("{key} = {}", v[key]));
+    let drones = |v: &Value| v["drones"].as_array().unwrap().clone();
+    let reports =
+        ["classical", "modified", "escape", "full"].map(|m| run_json(&scenario("paper.toml"), &["--method", m]).1);
+    let [classical, modified, escape, full] = &reports;
+    for v in [classical, modified, escape] {
+        assert_eq!(v["optimized_length"], v["path_length"], "{}", v["method"]);
+        for d in drones(v) {
+            assert_eq!(d["optimized_length"], d["path_length"], "{} {}", v["method"], d["id"]);
+        }
+    }
+    // `full` flies exactly the escape flight and shortens it afterwards.
+    assert_eq!(full["path_length"], escape["path_length"]);
+    assert!(f64_of(full, "optimized_length") < f64_of(full, "path_length"), "{full}");
+    for (e, f) in drones(escape).iter().zip(&drones(full)) {
+        assert_eq!(f["path_length"], e["path_length"], "{}", e["id"]);
+        assert!(f64_of(f, "optimized_length") < f64_of(f, "path_length"), "{}: not shortened", f["id"]);
     }
 }
 
