@@ -112,8 +112,10 @@ pub fn check_report_finite(r: &RunReport) {
     assert!(numbers.iter().all(|x| x.is_finite()), "non-finite number in report {r:?}");
 }
 
-/// Independent collision oracle: brute force over every recorded frame.
-pub fn check_collisions_reported(s: &Scenario, outcome: &PlanOutcome) {
+/// Independent collision oracle: brute force over every recorded frame. Returns whether the
+/// frames show a violated separation or clearance (a case where the report was checked to
+/// count a collision), so callers can tell how often the oracle had something to compare.
+pub fn check_collisions_reported(s: &Scenario, outcome: &PlanOutcome) -> bool {
     let r = s.params.safety_radius;
     // A margin well above rounding: the library measures exact segment minima, which are
     // never above the frame values, so a violation here must be a violation there.
@@ -133,16 +135,18 @@ pub fn check_collisions_reported(s: &Scenario, outcome: &PlanOutcome) {
         }
     }
     let rep = &outcome.report;
-    if worst_sep < 2.0 * r - eps {
+    let (separation_violated, clearance_violated) = (worst_sep < 2.0 * r - eps, worst_clear < -eps);
+    if separation_violated {
         assert!(rep.collisions > 0, "frames show separation {worst_sep} < {} but no collision reported", 2.0 * r);
         let m = rep.min_separation.expect("a violated separation is within reach");
         assert!(m <= worst_sep + eps, "min_separation {m} above the frames' {worst_sep}");
         assert!(!rep.success);
     }
-    if worst_clear < -eps {
+    if clearance_violated {
         assert!(rep.collisions > 0, "frames show clearance {worst_clear} < 0 but no collision reported");
         let m = rep.min_clearance.expect("a violated clearance is within reach");
         assert!(m <= worst_clear + eps, "min_clearance {m} above the frames' {worst_clear}");
         assert!(!rep.success);
     }
+    separation_violated || clearance_violated
 }

@@ -10,6 +10,8 @@
 mod checks;
 
 use proptest::prelude::*;
+use proptest::test_runner::TestRunner;
+use std::cell::Cell;
 use swarmfield::geometry::{Shape, Sphere};
 use swarmfield::math::Vec3;
 use swarmfield::scenario::{Drone, Format, Obstacle};
@@ -90,13 +92,30 @@ fn two_drones_on_one_point_with_one_goal_are_reported() {
 
 #[test]
 fn drone_on_another_drone_separates_without_nan() {
+    // Coincident drones have no direction between them: the repulsion falls back to -z for the
+    // lower index and +z for the higher (`Field::drone_source`). Whatever the method, they
+    // must move apart (finite, the checks see to that), out of contact for good after the
+    // single contact they start in, and each reach its goal.
     let s = scenario(
         vec![],
         vec![drone(1, Vec3::ZERO, Vec3::new(5.0, 0.0, 0.0)), drone(2, Vec3::ZERO, Vec3::new(-5.0, 0.0, 0.0))],
         600,
     );
-    for r in all_methods(&s) {
-        assert!(r.collisions > 0, "{}", r.method);
+    let contact = 2.0 * s.params.safety_radius;
+    for method in Method::ALL {
+        let mut s = s.clone();
+        s.params.method = method;
+        let outcome = checks::check_simulation(&s);
+        let r = &outcome.report;
+        assert_eq!(r.collisions, 1, "{method}: only the contact they start in");
+        assert!(!r.success && r.min_separation == Some(0.0), "{method}: {r:?}");
+        assert!(r.drones.iter().all(|d| d.reached), "{method}: {r:?}");
+        let frames = &outcome.trajectory.frames;
+        let first = &frames[1].positions;
+        assert!(first[0].z < 0.0 && first[1].z > 0.0, "{method}: first step {first:?}");
+        let separation: Vec<f64> = frames.iter().map(|f| f.positions[0].distance(f.positions[1])).collect();
+        let apart = separation.iter().position(|&d| d >= contact).expect("the drones separate");
+        assert!(separation[apart..].iter().all(|&d| d >= contact), "{method}: they meet again");
     }
 }
 
@@ -112,7 +131,23 @@ fn overlapping_obstacles_and_a_goal_among_many_stay_finite() {
     obstacles.push(sphere(Vec3::new(5.0, 0.0, 0.0), 1.5));
     obstacles.push(sphere(Vec3::new(5.5, 0.5, 0.0), 1.5));
     let s = scenario(obstacles, vec![drone(1, Vec3::ZERO, goal), drone(2, Vec3::new(0.0, 4.0, 0.0), goal)], 800);
-    let _ = all_methods(&s);
+    let cluster = &s.obstacles[..9];
+    for method in Method::ALL {
+        let mut s = s.clone();
+        s.params.method = method;
+        // Finite and deterministic: the checks. And the scene does what it is for: every drone
+        // ends among the overlapping spheres, within the influence distance of one of them,
+        // and their summed repulsion has kept it out of every obstacle on the way.
+        let outcome = checks::check_simulation(&s);
+        let end = &outcome.trajectory.frames.last().expect("a recorded flight").positions;
+        for (d, p) in outcome.report.drones.iter().zip(end) {
+            let clearance =
+                cluster.iter().map(|o| o.shape.distance(*p).distance - s.params.safety_radius).fold(f64::MAX, f64::min);
+            assert!(clearance < s.params.influence_distance, "{method} {}: ends outside the cluster at {p}", d.id);
+            assert!(d.min_clearance.is_some_and(|c| c >= 0.0), "{method} {}: {d:?}", d.id);
+        }
+        assert_eq!(outcome.report.collisions, 0, "{method}");
+    }
 }
 
 #[test]
@@ -173,16 +208,34 @@ fn any_scenario() -> impl Strategy<Value = Scenario> {
     })
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
-
-    /// Finite, deterministic, and every violated separation or clearance in the frames is a
-    /// reported collision (the checks panic otherwise).
-    #[test]
-    fn random_scenarios_are_finite_deterministic_and_report_collisions(s in any_scenario()) {
-        let outcome = checks::check_simulation(&s);
-        prop_assert_eq!(outcome.report.drones.len(), s.drones.len());
-    }
+/// Finite, deterministic, and every violated separation or clearance in the frames is a
+/// reported collision (the checks panic otherwise); the report's minima and its collision count
+/// agree. The oracle only compares something when the frames show a violation, so enough of
+/// the cases must show one, and enough must not (where the report must then agree there is
+/// nothing below the limits in the frames).
+#[test]
+fn random_scenarios_are_finite_deterministic_and_report_collisions() {
+    // A failing case is kept in robustness.proptest-regressions, as the `proptest!` macro does.
+    let config = ProptestConfig { cases: 96, source_file: Some(file!()), ..ProptestConfig::default() };
+    let (violated, clean) = (Cell::new(0u32), Cell::new(0u32));
+    TestRunner::new(config)
+        .run(&any_scenario(), |s| {
+            let outcome = checks::check_simulation(&s);
+            let r = &outcome.report;
+            prop_assert_eq!(r.drones.len(), s.drones.len());
+            let below_limits = r.min_separation.is_some_and(|m| m < 2.0 * s.params.safety_radius)
+                || r.min_clearance.is_some_and(|c| c < 0.0);
+            prop_assert_eq!(r.collisions > 0, below_limits, "collision count and minima disagree: {:?}", r);
+            let counter = if checks::check_collisions_reported(&s, &outcome) { &violated } else { &clean };
+            counter.set(counter.get() + 1);
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    // About 22% of these scenes show a violation in their frames (452 and 433 of 2000 in two
+    // runs), so 96 cases give about 21; fewer than 4 on either side happens by chance with a
+    // probability below 1e-6, and means the generator no longer exercises the oracle.
+    let (violated, clean) = (violated.get(), clean.get());
+    assert!(violated >= 4 && clean >= 4, "{violated} cases with a violation, {clean} without");
 }
 
 fn seeds() -> Vec<String> {
@@ -274,23 +327,33 @@ fn apply(text: &str, edits: &[Edit]) -> String {
     chars.into_iter().collect()
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
-
-    /// The stable fuzz harness: mutated bundled scenarios (TOML and JSON) never panic the parser
-    /// or validator, every error is well-formed and located inside the text, whatever validates
-    /// round-trips, and a short simulation of it passes every check.
-    #[test]
-    fn mutated_scenarios_never_break_the_parser_validator_or_planner(
-        seed in 0usize..64,
-        edits in prop::collection::vec(edit(), 1..6),
-    ) {
-        let seeds = seeds();
-        let text = apply(&seeds[seed % seeds.len()], &edits);
-        for s in checks::check_parse_validate(&text) {
-            let _ = checks::check_simulation(&checks::shrink(s));
-        }
-    }
+/// The stable fuzz harness: mutated bundled scenarios (TOML and JSON) never panic the parser
+/// or validator, every error is well-formed and located inside the text, whatever validates
+/// round-trips, and a short simulation of it passes every check. Both halves must be
+/// exercised: enough mutated texts must be refused, and enough must validate and be planned.
+#[test]
+fn mutated_scenarios_never_break_the_parser_validator_or_planner() {
+    // A failing case is kept in robustness.proptest-regressions, as the `proptest!` macro does.
+    let config = ProptestConfig { cases: 400, source_file: Some(file!()), ..ProptestConfig::default() };
+    let seeds = seeds();
+    let (planned, refused) = (Cell::new(0u32), Cell::new(0u32));
+    TestRunner::new(config)
+        .run(&(0usize..64, prop::collection::vec(edit(), 1..6)), |(seed, edits)| {
+            let text = apply(&seeds[seed % seeds.len()], &edits);
+            let valid = checks::check_parse_validate(&text);
+            let counter = if valid.is_empty() { &refused } else { &planned };
+            counter.set(counter.get() + 1);
+            for s in valid {
+                let _ = checks::check_simulation(&checks::shrink(s));
+            }
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    // About 4.7% of the mutated texts still validate (188 of 4000 measured), so 400 cases plan
+    // about 19; fewer than 3 happens by chance with a probability below 1e-6, and means the
+    // mutations no longer reach the planner.
+    let (planned, refused) = (planned.get(), refused.get());
+    assert!(planned >= 3 && refused >= 3, "{planned} mutated texts planned, {refused} refused");
 }
 
 #[test]
