@@ -2,6 +2,8 @@
 //! `full` are conflict-free and within the kinematic limits over continuous time.
 
 use proptest::prelude::*;
+use proptest::test_runner::TestRunner;
+use std::cell::Cell;
 use std::fmt::Write as _;
 use swarmfield::math::Vec3;
 use swarmfield::scenario::Format;
@@ -117,65 +119,76 @@ fn swarm_toml(
     t
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
-
-    #[test]
-    fn full_trajectories_are_separated_and_within_limits(
-        n in 3usize..=8,
-        radius in 6.0..10.0f64,
-        phase in 0.0..6.3f64,
-        jitter in prop::collection::vec(-0.15..0.15f64, 8),
-        spheres in prop::collection::vec((-4.0..4.0f64, -4.0..4.0f64, 3.0..7.0f64, 0.4..1.2f64), 0..3),
-        seed in 0u64..1000,
-    ) {
-        let text = swarm_toml(radius, phase, n, &jitter, &spheres, seed);
-        // Generated spheres may sit on a start or goal: such scenes are not valid inputs.
-        let s = match Scenario::from_str_as(&text, Format::Toml, "gen.toml") {
-            Ok(s) => s,
-            Err(_) => return Ok(()),
-        };
-
-        let out = plan(&s);
-        let timed = out.timed.as_ref().unwrap();
-        let p = s.params;
-        if out.report.collisions == 0 {
-            prop_assert_eq!(timed.conflicts_left, 0);
-            for i in 0..n {
-                for k in i + 1..n {
-                    let (d, _) = min_separation(&timed.trajectories[i], &timed.trajectories[k]);
-                    prop_assert!(d >= 2.0 * p.safety_radius, "pair {} {}: {}", i, k, d);
-                    // The exact value is a lower bound of a dense sampling.
-                    let end = timed.duration_s;
-                    for j in 0..=400 {
-                        let t = end * f64::from(j) / 400.0;
-                        let x = timed.trajectories[i].position(t).distance(timed.trajectories[k].position(t));
-                        prop_assert!(x >= d - 1e-9);
+/// The timed trajectories of `full` on random swaps through a few spheres: within the kinematic
+/// limits always, and pairwise separated over continuous time whenever the flight had no
+/// collision. Scenes that do not validate, or flights that collide, cannot show the
+/// separation, so the test counts the cases that did.
+#[test]
+fn full_trajectories_are_separated_and_within_limits() {
+    const CASES: u32 = 24;
+    let config = ProptestConfig { cases: CASES, failure_persistence: None, ..ProptestConfig::default() };
+    let strategy = (
+        3usize..=8,
+        6.0..10.0f64,
+        0.0..6.3f64,
+        prop::collection::vec(-0.15..0.15f64, 8),
+        prop::collection::vec((-4.0..4.0f64, -4.0..4.0f64, 3.0..7.0f64, 0.4..1.2f64), 0..3),
+        0u64..1000,
+    );
+    let separated = Cell::new(0u32);
+    TestRunner::new(config)
+        .run(&strategy, |(n, radius, phase, jitter, spheres, seed)| {
+            let text = swarm_toml(radius, phase, n, &jitter, &spheres, seed);
+            // Generated spheres may sit on a start or goal: such scenes are not valid inputs.
+            let Ok(s) = Scenario::from_str_as(&text, Format::Toml, "gen.toml") else { return Ok(()) };
+            let out = plan(&s);
+            let timed = out.timed.as_ref().unwrap();
+            let p = s.params;
+            if out.report.collisions == 0 {
+                prop_assert_eq!(timed.conflicts_left, 0);
+                let mut closest = f64::INFINITY;
+                for i in 0..n {
+                    for k in i + 1..n {
+                        let (d, _) = min_separation(&timed.trajectories[i], &timed.trajectories[k]);
+                        prop_assert!(d >= 2.0 * p.safety_radius, "pair {} {}: {}", i, k, d);
+                        closest = closest.min(d);
+                        // The exact value is a lower bound of a dense sampling.
+                        let end = timed.duration_s;
+                        for j in 0..=400 {
+                            let t = end * f64::from(j) / 400.0;
+                            let x = timed.trajectories[i].position(t).distance(timed.trajectories[k].position(t));
+                            prop_assert!(x >= d - 1e-9);
+                        }
                     }
                 }
+                prop_assert_eq!(out.report.trajectory_min_separation, Some(closest));
+                separated.set(separated.get() + 1);
             }
-            if let Some(m) = out.report.trajectory_min_separation {
-                prop_assert!(m >= 2.0 * p.safety_radius);
-            }
-        }
-        for (i, t) in timed.trajectories.iter().enumerate() {
-            prop_assert!(t.max_speed() <= p.max_speed * (1.0 + 1e-9), "speed {}", t.max_speed());
-            let (accel, jump) = t.max_accel_and_jump();
-            match t.source {
-                PathSource::Shortened => {
-                    prop_assert!(accel <= p.max_accel * (1.0 + 1e-9), "accel {}", accel);
-                    prop_assert!(jump <= 1e-9, "velocity jump {}", jump);
+            for (i, t) in timed.trajectories.iter().enumerate() {
+                prop_assert!(t.max_speed() <= p.max_speed * (1.0 + 1e-9), "speed {}", t.max_speed());
+                let (accel, jump) = t.max_accel_and_jump();
+                match t.source {
+                    PathSource::Shortened => {
+                        prop_assert!(accel <= p.max_accel * (1.0 + 1e-9), "accel {}", accel);
+                        prop_assert!(jump <= 1e-9, "velocity jump {}", jump);
+                    }
+                    PathSource::Flown => {
+                        prop_assert!(accel == 0.0);
+                        prop_assert!(jump <= p.max_accel * p.dt * (1.0 + 1e-9), "jump {}", jump);
+                    }
                 }
-                PathSource::Flown => {
-                    prop_assert!(accel == 0.0);
-                    prop_assert!(jump <= p.max_accel * p.dt * (1.0 + 1e-9), "jump {}", jump);
-                }
+                // It starts at the start and ends where the flight ended.
+                prop_assert_eq!(t.start, s.drones[i].start);
+                prop_assert!(t.end().distance(out.trajectory.frames.last().unwrap().positions[i]) < 1e-9);
             }
-            // It starts at the start and ends where the flight ended.
-            prop_assert_eq!(t.start, s.drones[i].start);
-            prop_assert!(t.end().distance(out.trajectory.frames.last().unwrap().positions[i]) < 1e-9);
-        }
-    }
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    // Every scene of this generator validated and all but one `full` flight in 3,400 was
+    // collision-free when measured, so at least three quarters of the cases must have shown
+    // the separation.
+    let separated = separated.get();
+    assert!(separated >= CASES * 3 / 4, "only {separated} of {CASES} cases were checked for separation");
 }
 
 #[test]
