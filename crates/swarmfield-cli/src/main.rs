@@ -5,6 +5,7 @@ mod commands;
 mod exit;
 mod output;
 mod table;
+mod test_hook;
 mod viz;
 
 use clap::Parser;

@@ -7,11 +7,13 @@
 //! `# expect: <fragment> | <fragment> ...`: every fragment must appear in the output. A JSON
 //! case keeps the same two lines in `<name>.json.expect` (JSON has no comments).
 
+#[cfg(unix)]
+mod support;
+
 use assert_cmd::Command;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Stdio;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn bin() -> Command {
     Command::cargo_bin("swarmfield").unwrap()
@@ -208,46 +210,25 @@ fn an_existing_output_folder_is_kept_byte_identical_without_force() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_with_130_and_leaves_old_files_identical() {
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/gnron.toml");
     let work = tempfile::tempdir().unwrap();
-    // A swarm that cannot arrive within the test: far goals, slow drones, a large step budget.
-    let mut text = String::from("[planner]\nmax_steps = 200000\nmax_speed = 0.01\n\n");
-    for i in 0..60 {
-        let y = f64::from(i) * 3.0;
-        text.push_str(&format!("[[drones]]\nstart = [0.0, {y}, 0.0]\ngoal = [5000.0, {y}, 0.0]\n\n"));
-    }
-    let scenario = work.path().join("long.toml");
-    fs::write(&scenario, text).unwrap();
     let out_dir = work.path().join("results");
     fs::create_dir(&out_dir).unwrap();
     fs::write(out_dir.join("metrics.json"), "{\"old\": true}\n").unwrap();
     let before = snapshot(&out_dir);
 
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swarmfield"))
-        .arg("run")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(&out_dir)
-        .arg("--force")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    assert!(child.try_wait().unwrap().is_none(), "the run ended before it could be interrupted");
-    let kill = std::process::Command::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap();
-    assert!(kill.success());
-    let deadline = Instant::now() + Duration::from_secs(30);
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        assert!(Instant::now() < deadline, "no exit after SIGINT");
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let mut stderr = String::new();
-    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    // The test hook holds the run after its fifth step (of 203) until the signal: it is
+    // interrupted mid-flight, before anything is written, whatever the machine's speed.
+    let args =
+        [std::ffi::OsStr::new("run"), scenario.as_os_str(), "--out".as_ref(), out_dir.as_os_str(), "--force".as_ref()];
+    let (status, stderr) = support::interrupt_when_paused(&args, 5, "steps");
     assert_eq!(status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert!(stderr.contains("interrupted: stopped; existing outputs are unchanged"), "{stderr}");
     assert_eq!(snapshot(&out_dir), before);
     assert!(temporaries(work.path()).is_empty(), "{:?}", temporaries(work.path()));
+
+    // Without the signal the same command replaces the folder: the interruption is what kept it.
+    let out = bin().args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_ne!(snapshot(&out_dir), before);
 }

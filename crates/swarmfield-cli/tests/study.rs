@@ -1,10 +1,12 @@
 //! Integration tests of `gen`, `sweep` and `report` (issue 5), running the real binary.
 
+#[cfg(unix)]
+mod support;
+
 use assert_cmd::Command;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
 
 const FAMILIES: [&str; 6] = ["paper", "gnron", "trap", "forest", "swap", "corridor"];
 
@@ -183,27 +185,26 @@ fn sweep_interrupted_by_sigint_then_rerun_gives_the_same_lines() {
     let dir = tmp();
     let (full, interrupted) = (dir.path().join("full.jsonl"), dir.path().join("int.jsonl"));
     let args = ["sweep", "paper", "--seeds", "0..16", "--threads", "1", "--out"];
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swarmfield"))
-        .args(args)
-        .arg(&interrupted)
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = Instant::now();
-    while std::fs::read_to_string(&interrupted).map_or(true, |t| t.lines().count() < 2) {
-        assert!(started.elapsed() < Duration::from_secs(120), "no line written");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let killed = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(killed.success());
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130), "an interrupted sweep exits 130");
-    let partial = line_set(&interrupted).len();
-    assert!(partial < 64, "the sweep was interrupted, not finished ({partial} lines)");
-    bin().args(args).arg(&interrupted).assert().success();
+    // The test hook holds the one worker after its second line until the signal, so exactly
+    // two of the 64 jobs are done when it arrives, whatever the machine's speed.
+    let mut interrupted_args: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_ref()).collect();
+    interrupted_args.push(interrupted.as_os_str());
+    let (status, stderr) = support::interrupt_when_paused(&interrupted_args, 2, "jobs");
+    assert_eq!(status.code(), Some(130), "an interrupted sweep exits 130: {stderr}");
+    assert!(stderr.contains("sweep: 2 job(s) run, 0 already in"), "{stderr}");
+    assert!(stderr.contains(", 62 left") && stderr.contains("interrupted; rerun the same command"), "{stderr}");
+    let partial = line_set(&interrupted);
+    assert_eq!(std::fs::read_to_string(&interrupted).unwrap().lines().count(), 2, "exactly the two finished lines");
+    assert_eq!(partial.len(), 2);
+
+    let resumed = bin().args(args).arg(&interrupted).output().unwrap();
+    assert_eq!(resumed.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&resumed.stderr).contains("sweep: 62 job(s) run, 2 already in"));
     bin().args(args).arg(&full).assert().success();
     assert_eq!(line_set(&interrupted), line_set(&full));
+    assert!(partial.is_subset(&line_set(&full)));
     assert_eq!(line_set(&full).len(), 64);
+    assert_eq!(std::fs::read_to_string(&interrupted).unwrap().lines().count(), 64, "no job ran twice");
 }
 
 #[test]

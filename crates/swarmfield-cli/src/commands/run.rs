@@ -24,7 +24,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             .map_err(Failure::input)?;
     }
     let options = SimOptions { record, index: parse_index(&args.index)? };
-    let outcome = Simulation::new(&scenario, options).run();
+    let outcome = Simulation::new(&scenario, options).run_with(&mut crate::test_hook::PauseAfterStep);
     if let Some(dir) = &args.out {
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;
     }

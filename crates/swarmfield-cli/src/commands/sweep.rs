@@ -113,8 +113,9 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
             });
             match result {
                 Ok(()) => {
-                    ran.fetch_add(1, Ordering::Relaxed);
+                    let done = ran.fetch_add(1, Ordering::Relaxed) + 1;
                     bar.inc(1);
+                    crate::test_hook::reached(done, "jobs");
                 }
                 Err(e) => {
                     if let Ok(mut slot) = write_error.lock() {
