@@ -198,8 +198,9 @@ fn sweep_interrupted_by_sigint_then_rerun_gives_the_same_lines() {
     assert_eq!(partial.len(), 2);
 
     let resumed = bin().args(args).arg(&interrupted).output().unwrap();
-    assert_eq!(resumed.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&resumed.stderr).contains("sweep: 62 job(s) run, 2 already in"));
+    let resumed_stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert_eq!(resumed.status.code(), Some(0), "{resumed_stderr}");
+    assert!(resumed_stderr.contains("sweep: 62 job(s) run, 2 already in"), "{resumed_stderr}");
     bin().args(args).arg(&full).assert().success();
     assert_eq!(line_set(&interrupted), line_set(&full));
     assert!(partial.is_subset(&line_set(&full)));
