@@ -16,6 +16,12 @@ if [ -f tests/browser/package.json ]; then
     npm ci --prefix tests/browser --no-audit --no-fund
   fi
   page="$(mktemp -d)/paper.html"
-  cargo run --release --locked -q -p swarmfield-cli -- run scenarios/paper.toml --html "$page" >/dev/null || true
+  # paper.toml plans successfully, so any exit status but 0 (1 is a failed plan) means the page
+  # the browser tests load is missing or not the one they expect: stop here (set -e).
+  cargo run --release --locked -q -p swarmfield-cli -- run scenarios/paper.toml --html "$page" >/dev/null
+  if [ ! -s "$page" ]; then
+    echo "scripts/test.sh: $page was not written" >&2
+    exit 1
+  fi
   SWARMFIELD_REPLAY_HTML="$page" node --test tests/browser/
 fi
