@@ -217,7 +217,7 @@ fn ctrl_c_stops_with_130_and_leaves_old_files_identical() {
     fs::write(out_dir.join("metrics.json"), "{\"old\": true}\n").unwrap();
     let before = snapshot(&out_dir);
 
-    // The test hook holds the run after its fifth step (of 203) until the signal: it is
+    // The test hook holds the run after its fifth step (of about 200) until the signal: it is
     // interrupted mid-flight, before anything is written, whatever the machine's speed.
     let args =
         [std::ffi::OsStr::new("run"), scenario.as_os_str(), "--out".as_ref(), out_dir.as_os_str(), "--force".as_ref()];

@@ -152,12 +152,16 @@ fn overlapping_obstacles_and_a_goal_among_many_stay_finite() {
 
 #[test]
 fn every_bundled_scenario_passes_the_fuzz_checks() {
-    for name in ["gnron", "trap", "swap", "paper"] {
-        let path = format!("{}/../../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+    let mut names: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    names.retain(|p| p.extension().is_some_and(|e| e == "toml"));
+    assert!(names.len() >= 8, "only {} bundled scenarios found", names.len());
+    for path in names {
         let text = std::fs::read_to_string(&path).unwrap();
         let valid = checks::check_parse_validate(&text);
-        assert_eq!(valid.len(), 1, "{name} validates as TOML only");
-        let _ = checks::check_simulation(&checks::shrink(valid[0].clone()));
+        assert_eq!(valid.len(), 1, "{} validates as TOML only", path.display());
+        let outcome = checks::check_simulation(&checks::shrink(valid[0].clone()));
+        assert!(outcome.report.steps > 0, "{}: nothing was flown", path.display());
     }
 }
 
