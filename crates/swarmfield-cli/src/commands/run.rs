@@ -25,7 +25,9 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             .map_err(Failure::input)?;
     }
     let options = SimOptions { record, index: args.index.into() };
-    let outcome = super::with_threads(threads, || Simulation::new(&scenario, options).run())?;
+    let outcome = super::with_threads(threads, || {
+        Simulation::new(&scenario, options).run_with(&mut crate::test_hook::PauseAfterStep)
+    })?;
     if let Some(dir) = &args.out {
         let kept = super::export::exports_in(dir);
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;
