@@ -6,6 +6,7 @@ mod exit;
 mod output;
 mod progress;
 mod table;
+mod test_hook;
 mod viz;
 
 use clap::Parser;

@@ -47,10 +47,28 @@ fn run_json_is_identical_twice() {
 }
 
 #[test]
-fn optimized_length_equals_path_length_without_shortcut() {
-    let (_, v) = run_json(&scenario("paper.toml"), &["--method", "escape"]);
-    for d in v["drones"].as_array().unwrap() {
-        assert_eq!(d["optimized_length"], d["path_length"]);
+fn optimized_length_is_the_shortened_length_under_full_and_the_flown_one_otherwise() {
+    // Without a shortcut the key repeats the flown length. That alone cannot fail (the report
+    // copies `path_length` when nothing is shortened), so the same flight is also run under
+    // `full`: its `optimized_length` must come from the shortcut, shorter where the shortcut
+    // shortens (every drone of paper.toml meanders around a sphere).
+    let f64_of = |v: &Value, key: &str| v[key].as_f64().unwrap_or_else(|| panic!("{key} = {}", v[key]));
+    let drones = |v: &Value| v["drones"].as_array().unwrap().clone();
+    let reports =
+        ["classical", "modified", "escape", "full"].map(|m| run_json(&scenario("paper.toml"), &["--method", m]).1);
+    let [classical, modified, escape, full] = &reports;
+    for v in [classical, modified, escape] {
+        assert_eq!(v["optimized_length"], v["path_length"], "{}", v["method"]);
+        for d in drones(v) {
+            assert_eq!(d["optimized_length"], d["path_length"], "{} {}", v["method"], d["id"]);
+        }
+    }
+    // `full` flies exactly the escape flight and shortens it afterwards.
+    assert_eq!(full["path_length"], escape["path_length"]);
+    assert!(f64_of(full, "optimized_length") < f64_of(full, "path_length"), "{full}");
+    for (e, f) in drones(escape).iter().zip(&drones(full)) {
+        assert_eq!(f["path_length"], e["path_length"], "{}", e["id"]);
+        assert!(f64_of(f, "optimized_length") < f64_of(f, "path_length"), "{}: not shortened", f["id"]);
     }
 }
 
@@ -317,4 +335,226 @@ fn a_closed_stdout_is_not_a_panic() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.code(), Some(0), "{stderr}");
+}
+
+fn help(args: &[&str]) -> String {
+    let out = swarmfield().args(args).arg("--help").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{args:?}");
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn issue11_help_lists_the_values_of_every_closed_flag() {
+    let run = help(&["run"]);
+    for value in ["classical", "modified", "escape", "full", "grid", "none"] {
+        assert!(run.contains(&format!("- {value}:")), "run --help lacks {value}:\n{run}");
+    }
+    // `--out` names all five files it writes.
+    for file in ["trajectories.csv", "via_points.json", "metrics.json", "timed.json", "scenario.toml"] {
+        assert!(run.contains(file), "run --help lacks {file}");
+    }
+    let export = help(&["export"]);
+    for value in ["csv", "qgc-plan", "waypoints-csv", "json"] {
+        assert!(export.contains(&format!("- {value}:")), "export --help lacks {value}:\n{export}");
+    }
+    assert!(help(&["bench"]).contains("- none:"));
+    assert!(help(&["report"]).contains("- markdown:"));
+    // A value outside the set is a flag error: exit 2, the valid values listed.
+    let out = swarmfield().arg("run").arg(scenario("trap.toml")).args(["--method", "fast"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("classical, modified, escape, full"), "{stderr}");
+    let out = swarmfield().args(["export", ".", "--format", "kml"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("qgc-plan"));
+}
+
+#[test]
+fn issue11_one_output_spelling_for_gen_and_export_with_out_kept_as_an_alias() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut texts = Vec::new();
+    for flag in ["-o", "--output", "--out"] {
+        let path = dir.path().join(format!("trap{flag}.toml"));
+        swarmfield().args(["gen", "trap", "--seed", "4", flag]).arg(&path).assert().success();
+        texts.push(std::fs::read_to_string(&path).unwrap());
+    }
+    assert!(texts.windows(2).all(|w| w[0] == w[1]), "the three spellings write the same scene");
+    assert!(help(&["gen"]).contains("-o, --output <FILE>"));
+    assert!(help(&["export"]).contains("-o, --output <PATH>"));
+}
+
+#[test]
+fn issue11_an_unsupported_figure_extension_is_bad_input_found_before_planning() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    for flag in ["--plot", "--plot-convergence"] {
+        let out = swarmfield()
+            .arg("run")
+            .arg(scenario("trap.toml"))
+            .arg(flag)
+            .arg(dir.path().join("x.jpg"))
+            .arg("--out")
+            .arg(&results)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {stderr}");
+        assert!(stderr.contains(flag) && stderr.contains("x.jpg: must end in .png or .svg"), "{stderr}");
+        // Nothing was planned: no summary, and the result folder was never written.
+        assert!(out.stdout.is_empty() && !results.exists(), "{flag}");
+    }
+    let out = swarmfield().arg("compare").arg(scenario("trap.toml")).args(["--plot", "grid.gif"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    // Upper case is fine.
+    let png = dir.path().join("scene.PNG");
+    swarmfield().arg("run").arg(scenario("trap.toml")).arg("--plot").arg(&png).assert().success();
+    assert!(png.exists());
+}
+
+#[test]
+fn issue11_bench_validates_every_argument() {
+    let small = ["--drones", "10", "--obstacles", "0"];
+    for (args, fragment) in [
+        (&["--neighbours", "1e-300"][..], "--neighbours 1e-300: must be a number in [0.001, 200]"),
+        (&["--neighbours", "nan"], "--neighbours NaN: must be"),
+        (&["--neighbours", "inf"], "--neighbours inf: must be"),
+        (&["--neighbours", "201"], "--neighbours 201: must be"),
+        (&["--steps", "0"], "--steps 0: must be 1 to"),
+        (&["--threads", "0"], "--threads 0: must be 1 to 4096"),
+        (&["--threads", "100000"], "--threads 100000: must be 1 to 4096"),
+    ] {
+        let out = swarmfield().arg("bench").args(small).args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(fragment), "{args:?}: {stderr}");
+        assert!(out.stdout.is_empty(), "{args:?}: no figures for a refused run");
+    }
+    let out = swarmfield().args(["bench", "--drones", "0"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--drones 0: must be 1 to"));
+    // The sparsest swarm accepted still does the work asked for.
+    let out = swarmfield()
+        .arg("bench")
+        .args(small)
+        .args(["--neighbours", "0.001", "--steps", "3", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["steps"], 3);
+    assert!(v["agent_steps_per_s"].as_f64().unwrap() > 0.0);
+}
+
+/// A block of 300 drones (above the planner's parallel threshold of 256) flying 23 units along
+/// +x past one sphere, so that the steps fan out over the threads.
+fn big_swarm(dir: &Path) -> PathBuf {
+    let mut text =
+        String::from("name = \"block\"\nseed = 3\n\n[[obstacles]]\ncenter = [12.0, 14.0, 19.0]\nradius = 3.0\n\n");
+    for i in 0..300 {
+        let (y, z) = (f64::from(i % 15) * 2.0, f64::from(i / 15) * 2.0);
+        text.push_str(&format!("[[drones]]\nstart = [0.0, {y}, {z}]\ngoal = [23.0, {y}, {z}]\n\n"));
+    }
+    let path = dir.join("block.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn issue11_run_threads_gives_bit_identical_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = big_swarm(dir.path());
+    let mut outputs = Vec::new();
+    for threads in ["1", "3"] {
+        let out_dir = dir.path().join(format!("t{threads}"));
+        let out = swarmfield()
+            .arg("run")
+            .arg(&path)
+            .args(["--json", "--threads", threads, "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert!(out.status.code().is_some_and(|c| c <= 1), "{}", String::from_utf8_lossy(&out.stderr));
+        let files: Vec<Vec<u8>> = ["trajectories.csv", "timed.json", "via_points.json"]
+            .iter()
+            .map(|f| std::fs::read(out_dir.join(f)).unwrap())
+            .collect();
+        outputs.push((out.stdout, files));
+    }
+    let v: Value = serde_json::from_slice(&outputs[0].0).unwrap();
+    assert!(v["steps"].as_u64().unwrap() > 10, "a flight long enough to compare: {}", v["steps"]);
+    assert_eq!(outputs[0], outputs[1], "--threads 1 and 3 must agree byte for byte");
+    let out = swarmfield().arg("run").arg(&path).args(["--threads", "0"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--threads 0: must be 1 to 4096"));
+}
+
+#[test]
+fn issue11_set_overrides_are_applied_before_validation_like_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    // `--set` gives exactly what writing the value into the file gives.
+    let text = std::fs::read_to_string(scenario("trap.toml")).unwrap();
+    let edited = dir.path().join("trap.toml");
+    std::fs::write(&edited, text.replace("[planner]\n", "[planner]\nmax_speed = 1.25\ndt = 0.04\n")).unwrap();
+    let (_, from_file) = run_json(&edited, &[]);
+    let (_, from_set) =
+        run_json(&scenario("trap.toml"), &["--set", "planner.max_speed=1.25", "--set", "planner.dt=0.04"]);
+    let (_, plain) = run_json(&scenario("trap.toml"), &[]);
+    assert_eq!(from_set, from_file);
+    assert_ne!(from_set["steps"], plain["steps"], "the overrides change the plan");
+    // A bare word is a string; later overrides win; --method still wins over planner.method.
+    let (_, v) =
+        run_json(&scenario("trap.toml"), &["--set", "planner.method=modified", "--set", "planner.method=escape"]);
+    assert_eq!(v["method"], "escape");
+    let (_, v) = run_json(&scenario("trap.toml"), &["--set", "planner.method=escape", "--method", "classical"]);
+    assert_eq!(v["method"], "classical");
+
+    // Bad keys and values exit 2 in the validate format, naming the override.
+    for (args, fragment) in [
+        (&["--set", "planner.dt=-1"][..], "trap.toml: --set planner.dt = -1: must be in (0, 1] seconds"),
+        (&["--set", "planner.dtt=0.1"], "--set planner.dtt = 0.1: unknown field; did you mean `dt`?"),
+        (
+            &["--set", "planner.dt=fast"],
+            "--set planner.dt = \"fast\": invalid type: expected a number, found string \"fast\"",
+        ),
+        (&["--set", "planner.dt=[1,"], "--set planner.dt = [1,: is not a TOML value"),
+        (
+            &["--set", "drones[3].goal=[0, 0, 5]"],
+            "--set drones[3].goal = [0, 0, 5]: there is no drones[3] (drones has 1 entry)",
+        ),
+        (
+            &["--set", "planner.stall_goal_distance=0.15"],
+            "--set planner.stall_goal_distance = 0.15: must be at least twice",
+        ),
+        (&["--set", "planner.dt"], "--set <KEY=VALUE>': must be KEY=VALUE"),
+    ] {
+        for cmd in ["run", "validate"] {
+            let out = swarmfield().arg(cmd).arg(scenario("trap.toml")).args(args).output().unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{cmd} {args:?}: {stderr}");
+            assert!(stderr.contains(fragment), "{cmd} {args:?}: {stderr}");
+            assert!(out.stdout.is_empty(), "{cmd} {args:?}");
+        }
+    }
+    // The file's own problems are still listed, located, beside the override's.
+    let broken = dir.path().join("broken.toml");
+    std::fs::write(&broken, text.replace("[planner]\n", "[planner]\nmax_speed = -2.0\n")).unwrap();
+    let out = swarmfield().arg("validate").arg(&broken).args(["--set", "planner.dt=0"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("broken.toml:7:1: planner.max_speed = -2: must be > 0"), "{stderr}");
+    assert!(stderr.contains("broken.toml: --set planner.dt = 0: must be in (0, 1] seconds"), "{stderr}");
+
+    // compare runs all four methods: an override of the method is refused, others apply.
+    let out =
+        swarmfield().arg("compare").arg(scenario("trap.toml")).args(["--set", "planner.method=full"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--set planner.method=full: compare chooses the method"));
+    let out = swarmfield()
+        .args(["compare", "--json"])
+        .arg(scenario("trap.toml"))
+        .args(["--set", "planner.max_speed=1.25"])
+        .output()
+        .unwrap();
+    let reports: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(reports[3]["steps"], run_json(&edited, &["--set", "planner.dt=0.05"]).1["steps"]);
 }

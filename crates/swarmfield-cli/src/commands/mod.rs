@@ -14,37 +14,74 @@ pub mod view;
 use crate::cli::{FigureArgs, ScenarioArgs};
 use crate::exit::Failure;
 use crate::viz;
-use swarmfield::spatial::IndexKind;
-use swarmfield::{Method, Scenario};
+use swarmfield::Scenario;
+use swarmfield::scenario::Override;
 
-/// Loads and validates the scenario, then applies the command-line overrides.
+/// Loads the scenario with its `--set` overrides and validates it, then applies `--seed`.
 pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
-    let mut scenario = Scenario::from_path(&args.scenario).map_err(Failure::input)?;
+    let mut scenario = Scenario::from_path_with(&args.scenario, &args.set).map_err(Failure::input)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }
     Ok(scenario)
 }
 
-/// Parses a `--method` value.
-pub fn parse_method(name: &str) -> Result<Method, Failure> {
-    Method::from_name(name).ok_or_else(|| {
-        Failure::input(anyhow::anyhow!("--method {name:?}: must be one of classical, modified, escape, full"))
-    })
+/// Refuses `--set planner.method=...` where the command chooses the methods itself (`compare`
+/// runs all four, `sweep` those of `--methods`): the override would be silently replaced.
+pub fn refuse_method_override(overrides: &[Override], command: &str, instead: &str) -> Result<(), Failure> {
+    match overrides.iter().find(|o| o.key() == "planner.method") {
+        Some(o) => Err(Failure::input(anyhow::anyhow!("--set {o}: {command} chooses the method itself; {instead}"))),
+        None => Ok(()),
+    }
 }
 
-/// Parses an `--index` value.
-pub fn parse_index(name: &str) -> Result<IndexKind, Failure> {
-    IndexKind::from_name(name)
-        .ok_or_else(|| Failure::input(anyhow::anyhow!("--index {name:?}: must be one of grid, none")))
+/// Most worker threads `--threads` accepts: more than any machine's cores, few enough that the
+/// pool can always start.
+pub const MAX_THREADS: usize = 4096;
+
+/// Checks a `--threads` value: 1 to [`MAX_THREADS`] (absent: rayon's default, one per core).
+pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, Failure> {
+    match threads {
+        Some(t) if !(1..=MAX_THREADS).contains(&t) => {
+            Err(Failure::input(anyhow::anyhow!("--threads {t}: must be 1 to {MAX_THREADS}")))
+        }
+        t => Ok(t),
+    }
 }
 
-/// Refuses existing figure files before any work starts (unless `force`).
+/// Runs `work` on a rayon pool of `threads` workers (`None`: the global pool, one per core).
+pub fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> Result<T, Failure> {
+    match threads {
+        None => Ok(work()),
+        Some(t) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| Failure::output(anyhow::anyhow!("cannot start {t} worker threads: {e}")))?;
+            Ok(pool.install(work))
+        }
+    }
+}
+
+/// Refuses, before any work starts, a figure name without a supported image extension (bad
+/// input, exit 2) and existing figure files unless `force` (exit 3).
 pub fn check_figures(figures: &FigureArgs, force: bool) -> Result<(), Failure> {
+    for (flag, path) in [("--plot", &figures.plot), ("--plot-convergence", &figures.plot_convergence)] {
+        if let Some(path) = path {
+            check_image_name(flag, path)?;
+        }
+    }
     for path in [&figures.plot, &figures.plot_convergence, &figures.html].into_iter().flatten() {
         crate::output::check_target(path, force).map_err(Failure::output)?;
     }
     Ok(())
+}
+
+/// A figure path must end in `.png` or `.svg`: a bad name is bad input (exit 2), found before
+/// any planning rather than after it.
+pub fn check_image_name(flag: &str, path: &std::path::Path) -> Result<(), Failure> {
+    swarmfield_viz::check_image_path(path)
+        .map_err(|_| Failure::input(anyhow::anyhow!("{flag} {}: must end in .png or .svg", path.display())))
 }
 
 /// Writes the figures and the replay page that were asked for.

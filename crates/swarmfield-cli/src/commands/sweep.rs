@@ -15,7 +15,7 @@
 //! exits with 130.
 
 use super::generate::{options, parse_family, scene};
-use super::{interrupt, parse_method};
+use super::interrupt;
 use crate::cli::SweepArgs;
 use crate::exit::{self, Failure};
 use anyhow::{Context, anyhow};
@@ -28,6 +28,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use swarmfield::scenario::Override;
 use swarmfield::sim::Record;
 use swarmfield::{Method, Scenario, SimOptions, Simulation};
 
@@ -51,12 +52,10 @@ type Key = (String, u64, Option<String>, String);
 /// outcomes), 2 on bad input, 3 when the output cannot be written, 130 after Ctrl-C.
 pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
     let methods = parse_methods(&args.methods)?;
+    super::refuse_method_override(&args.set, "sweep", "list the methods with --methods")?;
     let (shard, shards) = parse_shard(args.shard.as_deref())?;
     let seeds = args.seeds.as_deref().map(parse_seeds).transpose()?;
-    let threads = match args.threads {
-        Some(0) => return Err(Failure::input(anyhow!("--threads 0: must be at least 1"))),
-        t => t,
-    };
+    let threads = super::check_threads(args.threads)?;
     let m = methods.len();
     let part = |total_scenes: usize| {
         let total = (total_scenes * m) as u128;
@@ -86,11 +85,6 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
     let writer = Mutex::new(file);
     let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
 
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        builder = builder.num_threads(t);
-    }
-    let pool = builder.build().map_err(|e| Failure::output(anyhow!("cannot start worker threads: {e}")))?;
     interrupt::install();
 
     let bar = ProgressBar::with_draw_target(Some(pending.len() as u64), ProgressDrawTarget::stderr());
@@ -100,7 +94,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
         bar.set_style(style.progress_chars("=> "));
     }
     let ran = AtomicUsize::new(0);
-    pool.install(|| {
+    super::with_threads(threads, || {
         pending.par_iter().for_each(|&(i, method)| {
             if interrupt::requested() || write_error.lock().is_ok_and(|e| e.is_some()) {
                 return;
@@ -113,8 +107,9 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
             });
             match result {
                 Ok(()) => {
-                    ran.fetch_add(1, Ordering::Relaxed);
+                    let done = ran.fetch_add(1, Ordering::Relaxed) + 1;
                     bar.inc(1);
+                    crate::test_hook::reached(done, "jobs");
                 }
                 Err(e) => {
                     if let Ok(mut slot) = write_error.lock() {
@@ -123,7 +118,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
                 }
             }
         });
-    });
+    })?;
     bar.finish_and_clear();
     if let Some(e) = write_error.into_inner().ok().flatten() {
         return Err(Failure::output(e));
@@ -182,7 +177,7 @@ fn load_scenes(
 ) -> Result<(usize, Vec<Scene>, usize), Failure> {
     let dir = Path::new(&args.source);
     if dir.is_dir() {
-        let scenes = load_folder(dir, args.label.as_deref(), seeds)?;
+        let scenes = load_folder(dir, args.label.as_deref(), seeds, &args.set)?;
         let count = scenes.len();
         return Ok((0, scenes, count));
     }
@@ -197,14 +192,19 @@ fn load_scenes(
     let (from, to) = needed(count);
     let scenes = (a + from as u64..a + to as u64)
         .map(|seed| {
-            let (_, scenario) = scene(family, seed, &opts)?;
+            let (_, scenario) = scene(family, seed, &opts, &args.set)?;
             Ok(Scene { family: label.clone(), seed, file: None, scenario })
         })
         .collect::<Result<Vec<_>, Failure>>()?;
     Ok((from, scenes, count))
 }
 
-fn load_folder(dir: &Path, label: Option<&str>, seeds: Option<(u64, u64)>) -> Result<Vec<Scene>, Failure> {
+fn load_folder(
+    dir: &Path,
+    label: Option<&str>,
+    seeds: Option<(u64, u64)>,
+    overrides: &[Override],
+) -> Result<Vec<Scene>, Failure> {
     let label = label.map_or_else(
         || dir.file_name().map_or_else(|| "files".to_owned(), |n| n.to_string_lossy().into_owned()),
         str::to_owned,
@@ -223,7 +223,7 @@ fn load_folder(dir: &Path, label: Option<&str>, seeds: Option<(u64, u64)>) -> Re
     let mut problems = Vec::new();
     for path in &files {
         let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-        match Scenario::from_path(path) {
+        match Scenario::from_path_with(path, overrides) {
             Ok(scenario) => match seeds {
                 None => scenes.push(Scene { family: label.clone(), seed: scenario.seed, file: Some(name), scenario }),
                 Some((a, b)) => {
@@ -302,7 +302,7 @@ fn parse_methods(text: &str) -> Result<Vec<Method>, Failure> {
     }
     let mut methods = Vec::new();
     for name in text.split(',').map(str::trim) {
-        let m = parse_method(name).map_err(|_| {
+        let m = Method::from_name(name).ok_or_else(|| {
             Failure::input(anyhow!("--methods {name:?}: must be `all` or a list of classical, modified, escape, full"))
         })?;
         if !methods.contains(&m) {

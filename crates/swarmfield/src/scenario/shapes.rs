@@ -23,7 +23,7 @@ fn positive_length(c: &mut Checker, path: String, value: Option<f64>, what: &str
         }
         Some(v) if v.is_finite() && v > 0.0 && v <= MAX_MAGNITUDE => Some(v),
         Some(v) => {
-            c.push(path, fmt_num(v), "must be a finite number > 0 and at most 1e9 (MAX_MAGNITUDE)");
+            c.push(path, fmt_num(v), "must be a finite number > 0 and at most 1e9");
             None
         }
     }
@@ -71,7 +71,7 @@ pub(super) fn motion(c: &mut Checker, base: &str, o: &ObstacleFile) -> Option<Op
                         format!("{p:?}"),
                         format!(
                             "every entry must be a finite number, the time at most {MAX_WAYPOINT_TIME:e} s and \
-                             each coordinate at most {MAX_MAGNITUDE:e} in magnitude (MAX_MAGNITUDE)"
+                             each coordinate at most {MAX_MAGNITUDE:e} in magnitude"
                         ),
                     );
                     ok = false;
@@ -135,7 +135,7 @@ pub(super) fn cuboid(c: &mut Checker, base: &str, o: &ObstacleFile, motion: Opti
         }
         Some(s) if s.iter().all(|x| x.is_finite() && *x > 0.0 && *x <= MAX_MAGNITUDE) => Some(Vec3::from_array(s)),
         Some(s) => {
-            c.push(path, fmt_point(s), "every edge length must be a finite number > 0 and at most 1e9 (MAX_MAGNITUDE)");
+            c.push(path, fmt_point(s), "every edge length must be a finite number > 0 and at most 1e9");
             None
         }
     };
@@ -216,14 +216,15 @@ pub(super) fn to_file(o: &Obstacle) -> ObstacleFile {
 }
 
 /// A goal where an obstacle comes to rest (after its last waypoint) can never be held: the
-/// goal must be the safety radius clear of the obstacle there.
+/// goal must be the safety radius clear of the obstacle there. `obstacles` are the valid ones,
+/// each with its index in the file.
 pub(super) fn check_goals_clear_of_resting(
     c: &mut Checker,
     drones: &[(usize, &super::Drone)],
-    obstacles: &[Obstacle],
+    obstacles: &[(usize, Obstacle)],
     safety_radius: Real,
 ) {
-    for (j, o) in obstacles.iter().enumerate() {
+    for &(j, ref o) in obstacles {
         let Some(Motion::Waypoints(w)) = &o.motion else { continue };
         let Some(last) = w.last() else { continue };
         let rest = o.shape_at(last.time_s.max(0.0));

@@ -54,3 +54,27 @@ pub trait Observer {
 impl Observer for () {
     fn observe(&mut self, _view: &StepView<'_>) {}
 }
+
+/// Two observers shown the same states, the first first.
+///
+/// ```
+/// use swarmfield::sim::{Observer, StepView};
+/// struct Count(usize);
+/// impl Observer for Count {
+///     fn observe(&mut self, _view: &StepView<'_>) { self.0 += 1; }
+/// }
+/// let mut both = (Count(0), Count(10));
+/// both.observe(&StepView { step: 0, max_steps: 1, time_s: 0.0, positions: &[], velocities: &[] });
+/// assert_eq!((both.0.0, both.1.0), (1, 11));
+/// ```
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn observe(&mut self, view: &StepView<'_>) {
+        self.0.observe(view);
+        self.1.observe(view);
+    }
+
+    fn finished(&mut self, view: &StepView<'_>, reason: TerminationReason) {
+        self.0.finished(view, reason);
+        self.1.finished(view, reason);
+    }
+}
