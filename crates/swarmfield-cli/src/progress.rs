@@ -65,3 +65,45 @@ impl Observer for RunProgress {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarmfield::math::Vec3;
+
+    fn view(step: usize) -> StepView<'static> {
+        const NOWHERE: [Vec3; 1] = [Vec3::ZERO];
+        StepView { step, max_steps: 1000, time_s: 0.05 * step as f64, positions: &NOWHERE, velocities: &NOWHERE }
+    }
+
+    /// A progress observer that started `ago` before now.
+    fn started(enabled: bool, ago: Duration) -> RunProgress {
+        let started = Instant::now().checked_sub(ago).expect("the clock is past the quiet time");
+        RunProgress { enabled, started, bar: None }
+    }
+
+    #[test]
+    fn a_short_run_shows_nothing_and_a_long_one_a_bar_that_is_cleared() {
+        let mut short = started(true, Duration::ZERO);
+        short.observe(&view(CHECK_EVERY));
+        assert!(short.bar.is_none(), "no bar within the quiet time");
+        let mut long = started(true, QUIET_FOR * 2);
+        long.observe(&view(CHECK_EVERY - 1));
+        assert!(long.bar.is_none(), "the clock is read only every CHECK_EVERY steps");
+        long.observe(&view(2 * CHECK_EVERY));
+        assert_eq!(long.bar.as_ref().map(ProgressBar::position), Some(2 * CHECK_EVERY as u64));
+        assert_eq!(long.bar.as_ref().and_then(ProgressBar::length), Some(1000));
+        long.finished(&view(2 * CHECK_EVERY), TerminationReason::AllReached);
+        assert!(long.bar.is_none());
+    }
+
+    #[test]
+    fn no_bar_for_json_or_without_a_terminal() {
+        let mut quiet = started(false, QUIET_FOR * 2);
+        quiet.observe(&view(CHECK_EVERY));
+        assert!(quiet.bar.is_none());
+        // Tests run with captured, non-terminal output.
+        assert!(!RunProgress::new(true).enabled || std::io::stderr().is_terminal());
+        assert!(!RunProgress::new(false).enabled);
+    }
+}
