@@ -12,8 +12,7 @@
 use crate::commands::interrupt;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
-use swarmfield::math::Vec3;
-use swarmfield::sim::Observer;
+use swarmfield::sim::{Observer, StepView};
 
 /// The environment variable that sets the pause point.
 const VAR: &str = "SWARMFIELD_TEST_PAUSE_AFTER";
@@ -43,7 +42,7 @@ pub fn reached(done: usize, unit: &str) {
 pub struct PauseAfterStep;
 
 impl Observer for PauseAfterStep {
-    fn on_step(&mut self, step: usize, _time_s: f64, _positions: &[Vec3], _velocities: &[Vec3]) {
-        reached(step, "steps");
+    fn observe(&mut self, view: &StepView<'_>) {
+        reached(view.step, "steps");
     }
 }

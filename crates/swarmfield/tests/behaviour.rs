@@ -63,7 +63,7 @@ fn paper_full_succeeds_and_shortens_every_meandering_path() {
     let outcome = Simulation::new(&s, SimOptions::default()).run();
     let full = &outcome.report;
     assert!(full.success, "{full:?}");
-    assert!(full.shortcut_keeps_buffer);
+    assert_eq!(full.shortcut_keeps_buffer, Some(true));
     let end = &outcome.trajectory.frames.last().expect("a recorded flight").positions;
     // The shortened path keeps the flight's ends and replaces runs of flown steps by chords
     // between flown points, so by the triangle inequality it is never longer than the flown

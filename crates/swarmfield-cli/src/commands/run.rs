@@ -3,6 +3,7 @@
 use super::{check_figures, load_scenario, write_figures};
 use crate::cli::RunArgs;
 use crate::exit::{self, Failure};
+use crate::progress::RunProgress;
 use crate::{output, table, viz};
 use swarmfield::sim::Record;
 use swarmfield::{SimOptions, Simulation};
@@ -25,9 +26,8 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             .map_err(Failure::input)?;
     }
     let options = SimOptions { record, index: args.index.into() };
-    let outcome = super::with_threads(threads, || {
-        Simulation::new(&scenario, options).run_with(&mut crate::test_hook::PauseAfterStep)
-    })?;
+    let mut observers = (RunProgress::new(!args.json), crate::test_hook::PauseAfterStep);
+    let outcome = super::with_threads(threads, || Simulation::new(&scenario, options).run_with(&mut observers))?;
     if let Some(dir) = &args.out {
         let kept = super::export::exports_in(dir);
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;
