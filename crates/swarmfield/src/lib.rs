@@ -43,6 +43,7 @@ pub mod params;
 pub mod planner;
 pub mod report;
 pub mod rng;
+pub mod safety;
 pub mod scenario;
 pub mod shortcut;
 pub mod sim;

@@ -6,6 +6,7 @@
 //! `docs/ALGORITHM.md`.
 
 use crate::math::Real;
+use crate::safety::{SafetyLimits, SafetyMode};
 use serde::{Deserialize, Serialize};
 
 /// Which of the paper's four stages to run.
@@ -115,6 +116,8 @@ pub struct EscapeParams {
 pub struct PlannerParams {
     /// Which stage of the method to run.
     pub method: Method,
+    /// Whether the safety filter runs after the field ([`crate::safety`]); `filter` by default.
+    pub safety: SafetyMode,
     /// Attractive gain (eta in the paper), force per unit of goal distance.
     pub attractive_gain: Real,
     /// Obstacle repulsive gain (k1 in the paper).
@@ -150,10 +153,31 @@ pub struct PlannerParams {
     pub shortcut_buffer: Real,
 }
 
+impl PlannerParams {
+    /// The safety filter's limits, or `None` when the filter is off.
+    ///
+    /// ```
+    /// use swarmfield::PlannerParams;
+    /// use swarmfield::safety::SafetyMode;
+    /// assert!(PlannerParams::default().safety_limits().is_some());
+    /// assert!(PlannerParams { safety: SafetyMode::Off, ..PlannerParams::default() }.safety_limits().is_none());
+    /// ```
+    #[must_use]
+    pub fn safety_limits(&self) -> Option<SafetyLimits> {
+        (self.safety == SafetyMode::Filter).then_some(SafetyLimits {
+            dt: self.dt,
+            max_speed: self.max_speed,
+            max_accel: self.max_accel,
+            safety_radius: self.safety_radius,
+        })
+    }
+}
+
 impl Default for PlannerParams {
     fn default() -> Self {
         Self {
             method: Method::Full,
+            safety: SafetyMode::Filter,
             attractive_gain: 20.0,
             obstacle_gain: 9.0,
             drone_gain: 8.0,

@@ -27,6 +27,9 @@ pub struct DroneReport {
     pub straight_line_length: Real,
     /// Escapes started.
     pub escapes: u32,
+    /// Steps at which the safety filter changed the field's command (0 with `safety = "off"`).
+    #[serde(default)]
+    pub filter_interventions: u32,
     /// Minimum clearance to obstacles: surface distance minus safety radius (negative: collision).
     pub min_clearance: Option<Real>,
     /// Direction reversals (see the oscillation measure).
@@ -48,12 +51,19 @@ pub struct RunReport {
     pub scenario: String,
     /// Method run.
     pub method: String,
+    /// The safety layer: `filter` or `off`.
+    #[serde(default)]
+    pub safety: String,
     /// Seed used.
     pub seed: u64,
     /// Every drone reached its goal and there was no collision.
     pub success: bool,
-    /// Why the simulation stopped (`all_reached` or `max_steps`).
+    /// Why the simulation stopped (`all_reached`, `max_steps` or `blocked`).
     pub termination: String,
+    /// The drones that ended the run early: with `blocked`, every drone the safety filter held
+    /// away from its goal (empty otherwise).
+    #[serde(default)]
+    pub stopped_drones: Vec<String>,
     /// Steps simulated.
     pub steps: usize,
     /// Simulated time.

@@ -39,7 +39,7 @@ use crate::params::PlannerParams;
 use crate::scenario::Scenario;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex};
 use schedule::Schedule;
-use step::{DroneMemory, Neighbours, StepContext};
+use step::{DroneMemory, GatherReach, Neighbours, StepContext};
 
 /// An escape manoeuvre that started.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -91,7 +91,24 @@ pub struct Planner {
     obstacle_index: ObstacleIndex,
     lists: NeighbourLists,
     interactions: Interactions,
+    filter_stats: FilterStats,
+    /// Clearances within which each step gathers obstacles and drones.
+    reach: GatherReach,
     schedule: Schedule,
+}
+
+/// How long a drone must be held by the safety filter, without progress, to count as blocked (s).
+pub const BLOCKED_WINDOW_S: Real = 10.0;
+
+/// The safety filter's counts over all steps so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FilterStats {
+    /// Drone-steps with no command that met every barrier (the stop was flown).
+    pub strained: u64,
+    /// Rounds in which neighbours of strained drones filtered again.
+    pub rounds: u64,
+    /// Problems solved again in those rounds.
+    pub resolved: u64,
 }
 
 /// Pair interactions summed over all drones and all steps.
@@ -173,6 +190,8 @@ impl Planner {
             lists: drone_lists(&params),
             drones: (0..goals.len()).map(|i| DroneMemory::new(seed, i)).collect(),
             interactions: Interactions::default(),
+            filter_stats: FilterStats::default(),
+            reach: step::gather_reach(&params),
             field: FieldParams::from_params(&params),
             kinematics: Kinematics { dt: params.dt, max_speed: params.max_speed, max_accel: params.max_accel },
             params,
@@ -313,9 +332,23 @@ impl Planner {
             moving: &self.schedule.moving_now,
             positions,
             velocities,
+            safety: self.params.safety_limits(),
+            reach: self.reach,
         };
         ctx.command_all(commands, &mut self.drones);
-        for (i, d) in self.drones.iter().enumerate() {
+        let settled = ctx.settle(commands, &mut self.drones);
+        self.filter_stats.rounds += settled.rounds as u64;
+        self.filter_stats.resolved += settled.resolved as u64;
+        let tolerance = self.params.goal_tolerance;
+        let (window, progress) = self.blocked_window();
+        for (i, d) in self.drones.iter_mut().enumerate() {
+            if self.params.safety_limits().is_some() {
+                let f = &mut d.filter;
+                f.interventions += u32::from(f.result.changed);
+                self.filter_stats.strained += u64::from(f.result.strained);
+                let rho_g = positions[i].distance(self.goals[i]);
+                f.blocked.observe(f.result.changed && rho_g > tolerance, rho_g, window, progress);
+            }
             self.interactions.obstacles += u64::from(d.sources.obstacles);
             self.interactions.drones += u64::from(d.sources.drones);
             if d.escape_started
@@ -332,6 +365,33 @@ impl Planner {
         self.step += 1;
         self.set_time(self.schedule.time_s + self.params.dt);
         Ok(())
+    }
+
+    /// A blocked drone's window (steps) and the least progress toward its goal (world units)
+    /// that keeps it from being blocked: [`BLOCKED_WINDOW_S`] of steps, and the stall detector's
+    /// `window_progress` of what the drone would fly at full speed in that time.
+    fn blocked_window(&self) -> (u32, Real) {
+        let p = &self.params;
+        let steps = (BLOCKED_WINDOW_S / p.dt).ceil().min(f64::from(u32::MAX)) as u32;
+        (steps.max(1), p.stall.window_progress * p.max_speed * BLOCKED_WINDOW_S)
+    }
+
+    /// Steps at which the safety filter changed each drone's command, so far.
+    pub fn filter_interventions(&self) -> impl Iterator<Item = u32> + '_ {
+        self.drones.iter().map(|d| d.filter.interventions)
+    }
+
+    /// Whether each drone is held away from its goal by the safety filter: for a whole window
+    /// of [`BLOCKED_WINDOW_S`] the filter changed its every command and it came no closer to its
+    /// goal than the stall detector's `window_progress` of the distance it could have flown.
+    pub fn blocked(&self) -> impl Iterator<Item = bool> + '_ {
+        self.drones.iter().map(|d| d.filter.blocked.blocked)
+    }
+
+    /// The safety filter's counts so far.
+    #[must_use]
+    pub fn filter_stats(&self) -> FilterStats {
+        self.filter_stats
     }
 
     /// The drone neighbour lists of the latest [`Planner::command`] (`None` with
@@ -379,12 +439,13 @@ fn obstacle_index(index: IndexKind, obstacles: &[Obstacle]) -> ObstacleIndex {
     }
 }
 
-/// Neighbour lists of radius `rho0 + 2 r_safe + 2 v_max dt`: the planner needs
-/// `rho0 + 2 r_safe` (the centre distance at clearance `rho0`), the simulation's metrics the
-/// pair reach `rho0 + 2 r_safe + 2 v_max dt` (same expression as theirs); one list serving both
-/// saves a second rebuild, and a superset never changes a result (every candidate is tested).
+/// Neighbour lists of radius `R + 2 r_safe + 2 v_max dt`, where `R` is the drone clearance the
+/// step gathers (`rho0`, or the safety filter's reach where that is larger): the planner needs
+/// `R + 2 r_safe` (the centre distance at clearance `R`), the simulation's metrics the pair reach
+/// `rho0 + 2 r_safe + 2 v_max dt` (same expression as theirs); one list serving both saves a
+/// second rebuild, and a superset never changes a result (every candidate is tested).
 fn drone_lists(params: &PlannerParams) -> NeighbourLists {
     let max_step = params.max_speed * params.dt;
-    let reach = params.influence_distance + 2.0 * params.safety_radius + 2.0 * max_step;
+    let reach = step::gather_reach(params).drones + 2.0 * params.safety_radius + 2.0 * max_step;
     NeighbourLists::new(reach, NEAR_LIST_MARGIN * reach)
 }

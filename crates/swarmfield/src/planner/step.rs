@@ -5,19 +5,22 @@
 //! 2. **field**: the APF force of those sources, plus the moving obstacles' repulsion;
 //! 3. **escape**: the stall detector's sideways push (`escape` and `full`);
 //! 4. **kinematics**: the force read as a desired velocity under the speed, acceleration and
-//!    arrival limits ([`crate::kinematics`]): the drone's velocity command.
+//!    arrival limits ([`crate::kinematics`]): the field's velocity command;
+//! 5. **safety**: with `safety = "filter"`, the closest command to it that keeps a straight-line
+//!    stop clear of every obstacle, world surface and neighbour in reach ([`crate::safety`]).
 //!
-//! A further pass (a velocity filter, say) goes between 4 and the caller's integrator, reading
-//! the same [`StepContext`]. Each drone's passes read only the step's inputs and write only
-//! that drone's [`DroneMemory`], so the drones are processed in any order, on any number of
-//! threads, with identical results.
+//! Each drone's passes read only the step's inputs and write only that drone's
+//! [`DroneMemory`], so the drones are processed in any order, on any number of threads, with
+//! identical results. After them, the neighbours of drones whose filter found no safe command
+//! filter again ([`StepContext::resolve`], driven by [`crate::safety::settle_strained`]).
 
 use crate::escape::EscapeMemory;
 use crate::field::{FieldParams, RepulsiveSource};
 use crate::kinematics::Kinematics;
-use crate::math::Vec3;
+use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle};
 use crate::params::PlannerParams;
+use crate::safety::{Barrier, Filtered, HalfSpace, SafetyLimits, Settled, filter_command, settle_strained};
 use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
 /// Below this many drones a step runs on the calling thread (rayon's overhead would dominate).
@@ -43,6 +46,67 @@ pub(super) struct DroneMemory {
     pub(super) sources: SourceCounts,
     /// Whether an escape started in the last step.
     pub(super) escape_started: bool,
+    /// The safety filter's part.
+    pub(super) filter: FilterMemory,
+}
+
+/// What the safety filter keeps of a drone.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct FilterMemory {
+    /// The field's command of the last step, before the filter.
+    pub(super) desired: Vec3,
+    /// What the filter made of it.
+    pub(super) result: Filtered,
+    /// Steps at which the filter changed the command, so far.
+    pub(super) interventions: u32,
+    /// Whether the drone is held away from its goal by the filter ([`BlockedWatch`]).
+    pub(super) blocked: BlockedWatch,
+}
+
+/// Watches for a drone that the filter holds in place: a *window* is `window` steps in a row in
+/// which the filter changed the command of a drone outside its goal tolerance; a drone whose
+/// goal distance fell by less than `progress` over a whole window is blocked until the filter
+/// lets its command through or it arrives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct BlockedWatch {
+    /// Steps of the current window.
+    run: u32,
+    /// Goal distance at the window's start, and the least since.
+    start: Real,
+    least: Real,
+    /// Whether a whole window passed without progress.
+    pub(super) blocked: bool,
+}
+
+impl BlockedWatch {
+    /// Feeds one step: whether the filter changed the command of a drone outside its goal
+    /// tolerance, at goal distance `rho_g`.
+    pub(super) fn observe(&mut self, held: bool, rho_g: Real, window: u32, progress: Real) {
+        if !held {
+            *self = Self::default();
+            return;
+        }
+        if self.run == 0 {
+            (self.start, self.least) = (rho_g, rho_g);
+        }
+        self.run += 1;
+        self.least = self.least.min(rho_g);
+        if self.run >= window {
+            self.blocked = self.start - self.least < progress;
+            self.run = 0;
+        }
+    }
+}
+
+impl Default for FilterMemory {
+    fn default() -> Self {
+        Self {
+            desired: Vec3::ZERO,
+            result: Filtered { velocity: Vec3::ZERO, changed: false, strained: false },
+            interventions: 0,
+            blocked: BlockedWatch::default(),
+        }
+    }
 }
 
 impl DroneMemory {
@@ -53,6 +117,7 @@ impl DroneMemory {
             near: NearList::default(),
             sources: SourceCounts::default(),
             escape_started: false,
+            filter: FilterMemory::default(),
         }
     }
 }
@@ -79,33 +144,64 @@ pub(super) struct StepContext<'a> {
     pub(super) moving: &'a MovingSnapshot,
     pub(super) positions: &'a [Vec3],
     pub(super) velocities: &'a [Vec3],
+    /// The safety filter's limits (`None`: the filter is off).
+    pub(super) safety: Option<SafetyLimits>,
+    /// Clearances within which sources are gathered: `rho0`, or more where the filter reaches
+    /// farther ([`gather_reach`]).
+    pub(super) reach: GatherReach,
 }
 
 /// A drone's repulsive sources, each tagged with its obstacle or drone index.
 pub(super) type Sources = Vec<(u32, RepulsiveSource)>;
 
+/// Per-thread scratch of a step.
+#[derive(Default)]
+pub(super) struct Scratch {
+    sources: Sources,
+    half_spaces: Vec<HalfSpace>,
+}
+
+/// Clearances (world units) within which a step gathers each drone's obstacles and drones.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct GatherReach {
+    /// Obstacle clearance.
+    pub(super) obstacles: Real,
+    /// Drone clearance (`|x_i - x_k| - 2 r`).
+    pub(super) drones: Real,
+}
+
+/// What the field (`rho0`) and the filter need: a static barrier binds within `v_max tau` of
+/// clearance, a reciprocal or committed one within `2 v_max tau` ([`crate::safety`]).
+pub(super) fn gather_reach(params: &PlannerParams) -> GatherReach {
+    let rho0 = params.influence_distance;
+    match params.safety_limits() {
+        None => GatherReach { obstacles: rho0, drones: rho0 },
+        Some(l) => GatherReach { obstacles: rho0.max(l.reach()), drones: rho0.max(2.0 * l.reach()) },
+    }
+}
+
 impl StepContext<'_> {
-    /// Fills `sources` with drone `i`'s repulsive sources within `rho0`: obstacles in index
-    /// order, then drones in index order (the tag is the obstacle or drone index); returns the
-    /// number of obstacle sources.
+    /// Fills `sources` with drone `i`'s repulsive sources within the gather reach (`rho0`
+    /// unless the filter needs more): obstacles in index order, then drones in index order (the
+    /// tag is the obstacle or drone index); returns the number of obstacle sources.
     pub(super) fn gather_sources(&self, i: usize, near: &mut NearList, sources: &mut Sources) -> usize {
         let p = self.positions[i];
-        let rho0 = self.field.influence_distance;
+        let reach = self.reach;
         sources.clear();
         let obstacle = |j: usize, sources: &mut Sources| {
             let s = self.field.obstacle_source(&self.obstacles[j].shape, p);
-            if s.clearance <= rho0 {
+            if s.clearance <= reach.obstacles {
                 sources.push((j as u32, s));
             }
         };
-        // Centre distance beyond which a drone is surely outside rho0 (a relative margin far
+        // Centre distance beyond which a drone is surely out of reach (a relative margin far
         // above rounding), tested on the squared distance before the source is computed.
-        let cut = (rho0 + 2.0 * self.field.safety_radius) * (1.0 + 1e-9);
+        let cut = (reach.drones + 2.0 * self.field.safety_radius) * (1.0 + 1e-9);
         let cut_sq = cut * cut;
         let drone = |k: usize, q: Vec3, sources: &mut Sources| {
             if k != i && p.distance_squared(q) <= cut_sq {
                 let s = self.field.drone_source(i, p, k, q);
-                if s.clearance <= rho0 {
+                if s.clearance <= reach.drones {
                     sources.push((k as u32, s));
                 }
             }
@@ -118,9 +214,9 @@ impl StepContext<'_> {
                 first_drone
             }
             Neighbours::Indexed { lists, obstacles } => {
-                // Box distance <= surface distance, so every clearance <= rho0 is within
-                // rho0 + r_safe of the box.
-                let radius = rho0 + self.field.safety_radius;
+                // Box distance <= surface distance, so every clearance within reach is within
+                // reach + r_safe of the box.
+                let radius = reach.obstacles + self.field.safety_radius;
                 for &j in near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius) {
                     obstacle(j as usize, sources);
                 }
@@ -133,15 +229,19 @@ impl StepContext<'_> {
         }
     }
 
-    /// Runs drone `i`'s passes: its velocity command, with `memory` updated (`scratch` holds
-    /// its sources afterwards).
-    pub(super) fn drone_command(&self, i: usize, memory: &mut DroneMemory, scratch: &mut Sources) -> Vec3 {
+    /// Runs drone `i`'s passes: its velocity command, with `memory` updated.
+    pub(super) fn drone_command(&self, i: usize, memory: &mut DroneMemory, scratch: &mut Scratch) -> Vec3 {
         let p = self.positions[i];
         let goal = self.goals[i];
-        let obstacle_sources = self.gather_sources(i, &mut memory.near, scratch);
-        memory.sources =
-            SourceCounts { obstacles: obstacle_sources as u32, drones: (scratch.len() - obstacle_sources) as u32 };
-        let mut force = self.field.total_force(p, goal, scratch.iter().map(|&(_, s)| s));
+        let sources = &mut scratch.sources;
+        let obstacle_sources = self.gather_sources(i, &mut memory.near, sources);
+        let rho0 = self.field.influence_distance;
+        let within = |s: &&(u32, RepulsiveSource)| s.1.clearance <= rho0;
+        memory.sources = SourceCounts {
+            obstacles: sources[..obstacle_sources].iter().filter(within).count() as u32,
+            drones: sources[obstacle_sources..].iter().filter(within).count() as u32,
+        };
+        let mut force = self.field.total_force(p, goal, sources.iter().filter(within).map(|&(_, s)| s));
         force += self.field.moving_force(p, goal, self.moving);
         memory.escape_started = false;
         if self.params.method.escapes() {
@@ -154,13 +254,84 @@ impl StepContext<'_> {
             force += push;
             memory.escape_started = started;
         }
-        self.kinematics.velocity_command(force, self.velocities[i], goal - p)
+        let command = self.kinematics.velocity_command(force, self.velocities[i], goal - p);
+        let Some(limits) = &self.safety else { return command };
+        memory.filter.desired = command;
+        let barriers = self.barriers(i, sources, obstacle_sources, None, limits);
+        memory.filter.result = filter_command(command, self.velocities[i], barriers, limits, &mut scratch.half_spaces);
+        memory.filter.result.velocity
+    }
+
+    /// Drone `i`'s barriers: its obstacle sources (static obstacles and world surfaces), its
+    /// drone sources (reciprocal, or the committed motion of a drone that `results` marks as
+    /// strained), and the moving obstacles.
+    fn barriers<'s>(
+        &'s self,
+        i: usize,
+        sources: &'s Sources,
+        obstacle_sources: usize,
+        results: Option<&'s [Filtered]>,
+        limits: &'s SafetyLimits,
+    ) -> impl Iterator<Item = Barrier> + 's {
+        let p = self.positions[i];
+        let r = self.field.safety_radius;
+        let statics = sources[..obstacle_sources].iter().map(|&(_, s)| Barrier::surface(s.clearance, s.normal));
+        let drones = sources[obstacle_sources..].iter().map(move |&(k, s)| match results {
+            Some(res) if res[k as usize].strained => {
+                Barrier::committed(p, self.positions[k as usize], res[k as usize].velocity, limits)
+            }
+            _ => Barrier::drone(s.clearance, s.normal),
+        });
+        let moving = self.moving.states().iter().map(move |m| {
+            let d = m.shape.distance(p);
+            Barrier::moving(d.distance - r, d.normal, m.velocity)
+        });
+        statics.chain(drones).chain(moving)
+    }
+
+    /// Filters drone `k`'s command of this step again, with every drone that `results` marks as
+    /// strained seen through its committed motion (the second pass of [`crate::safety`]).
+    pub(super) fn resolve(
+        &self,
+        k: usize,
+        memory: &mut DroneMemory,
+        scratch: &mut Scratch,
+        results: &[Filtered],
+    ) -> Filtered {
+        let Some(limits) = &self.safety else { return results[k] };
+        let obstacle_sources = self.gather_sources(k, &mut memory.near, &mut scratch.sources);
+        let barriers = self.barriers(k, &scratch.sources, obstacle_sources, Some(results), limits);
+        filter_command(memory.filter.desired, self.velocities[k], barriers, limits, &mut scratch.half_spaces)
+    }
+
+    /// After [`StepContext::command_all`]: while some drone is strained, its neighbours filter
+    /// again (rounds of [`settle_strained`]); `commands` and `drones` hold the final results.
+    pub(super) fn settle(&self, commands: &mut [Vec3], drones: &mut [DroneMemory]) -> Settled {
+        if self.safety.is_none() || !drones.iter().any(|d| d.filter.result.strained) {
+            return Settled::default();
+        }
+        let mut results: Vec<Filtered> = drones.iter().map(|d| d.filter.result).collect();
+        let mut scratch = Scratch::default();
+        let n = drones.len();
+        let stats = settle_strained(
+            &mut results,
+            |i, out| match self.neighbours {
+                Neighbours::AllPairs => out.extend(0..n),
+                Neighbours::Indexed { lists, .. } => out.extend(lists.candidates(i).iter().map(|&k| k as usize)),
+            },
+            |k, res| self.resolve(k, &mut drones[k], &mut scratch, res),
+        );
+        for ((cmd, d), r) in commands.iter_mut().zip(drones.iter_mut()).zip(results) {
+            d.filter.result = r;
+            *cmd = r.velocity;
+        }
+        stats
     }
 
     /// Every drone's command into `commands`, its memory in `drones` updated: in parallel from
     /// [`PARALLEL_MIN_DRONES`] drones on (with the `parallel` feature), in index order below.
     pub(super) fn command_all(&self, commands: &mut [Vec3], drones: &mut [DroneMemory]) {
-        let work = |scratch: &mut Sources, (i, (cmd, memory)): (usize, (&mut Vec3, &mut DroneMemory))| {
+        let work = |scratch: &mut Scratch, (i, (cmd, memory)): (usize, (&mut Vec3, &mut DroneMemory))| {
             *cmd = self.drone_command(i, memory, scratch);
         };
         #[cfg(feature = "parallel")]
@@ -171,10 +342,10 @@ impl StepContext<'_> {
                 .zip(drones.par_iter_mut())
                 .enumerate()
                 .with_min_len(64)
-                .for_each_init(Vec::new, work);
+                .for_each_init(Scratch::default, work);
             return;
         }
-        let mut scratch = Vec::new();
+        let mut scratch = Scratch::default();
         commands.iter_mut().zip(drones.iter_mut()).enumerate().for_each(|item| work(&mut scratch, item));
     }
 }

@@ -25,6 +25,8 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
         moving: &still,
         positions,
         velocities: &velocities,
+        safety: planner.params.safety_limits(),
+        reach: planner.reach,
     };
     let oracle = ctx(Neighbours::AllPairs);
     let indexed = ctx(Neighbours::Indexed { lists: &lists, obstacles: &planner.obstacle_index });

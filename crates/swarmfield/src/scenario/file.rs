@@ -78,6 +78,8 @@ pub struct PlannerFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub attractive_gain: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub obstacle_gain: Option<f64>,

@@ -12,6 +12,7 @@ use crate::error::{Error, Problem, Result};
 use crate::geometry::{Shape, Sphere};
 use crate::math::{Real, Vec3};
 use crate::params::{Method, PlannerParams};
+use crate::safety::SafetyMode;
 use std::collections::HashMap;
 
 /// At most this many drones per scenario (checked before anything is allocated per drone).
@@ -211,9 +212,17 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
             d.method
         }),
     };
+    let safety = match &p.safety {
+        None => d.safety,
+        Some(name) => SafetyMode::from_name(name).unwrap_or_else(|| {
+            c.push("planner.safety", format!("{name:?}"), "must be one of \"filter\", \"off\"");
+            d.safety
+        }),
+    };
     let gt0 = "must be > 0";
     let mut out = PlannerParams {
         method,
+        safety,
         attractive_gain: c.number("planner.attractive_gain", p.attractive_gain, d.attractive_gain, positive, gt0),
         obstacle_gain: c.number("planner.obstacle_gain", p.obstacle_gain, d.obstacle_gain, positive, gt0),
         drone_gain: c.number("planner.drone_gain", p.drone_gain, d.drone_gain, positive, gt0),
@@ -488,6 +497,7 @@ pub(super) fn to_file(s: &Scenario) -> ScenarioFile {
         seed: Some(s.seed),
         planner: PlannerFile {
             method: Some(p.method.name().to_owned()),
+            safety: Some(p.safety.name().to_owned()),
             attractive_gain: Some(p.attractive_gain),
             obstacle_gain: Some(p.obstacle_gain),
             drone_gain: Some(p.drone_gain),

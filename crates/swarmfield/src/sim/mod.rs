@@ -43,6 +43,9 @@ pub enum TerminationReason {
     AllReached,
     /// The step budget ran out.
     MaxSteps,
+    /// Every drone still short of its goal is held in place by the safety filter
+    /// ([`crate::Planner::blocked`]): the scene is boxed in or infeasible.
+    Blocked,
 }
 
 impl TerminationReason {
@@ -52,6 +55,7 @@ impl TerminationReason {
         match self {
             Self::AllReached => "all_reached",
             Self::MaxSteps => "max_steps",
+            Self::Blocked => "blocked",
         }
     }
 }
@@ -241,6 +245,29 @@ impl Simulation {
         self.recorder = recorder;
     }
 
+    /// Whether some drone is short of its goal and every such drone is blocked.
+    fn all_unfinished_blocked(&self) -> bool {
+        let tol = self.planner.params().goal_tolerance;
+        let mut unfinished = self
+            .positions
+            .iter()
+            .zip(self.planner.goals())
+            .zip(self.planner.blocked())
+            .filter(|((p, g), _)| p.distance(**g) > tol)
+            .peekable();
+        unfinished.peek().is_some() && unfinished.all(|(_, blocked)| blocked)
+    }
+
+    /// The drones that ended the run early (with [`TerminationReason::Blocked`]: the blocked).
+    fn stopped_drones(&self, termination: TerminationReason) -> Vec<String> {
+        match termination {
+            TerminationReason::Blocked => {
+                self.planner.blocked().zip(&self.ids).filter(|(b, _)| *b).map(|(_, id)| id.clone()).collect()
+            }
+            TerminationReason::AllReached | TerminationReason::MaxSteps => Vec::new(),
+        }
+    }
+
     fn check_termination(&self) -> Option<TerminationReason> {
         let params = self.planner.params();
         let tol = params.goal_tolerance;
@@ -248,6 +275,8 @@ impl Simulation {
             && self.positions.iter().zip(self.planner.goals()).all(|(p, g)| p.distance(*g) <= tol)
         {
             Some(TerminationReason::AllReached)
+        } else if self.all_unfinished_blocked() {
+            Some(TerminationReason::Blocked)
         } else if self.step >= params.max_steps {
             Some(TerminationReason::MaxSteps)
         } else {

@@ -51,6 +51,7 @@ impl Simulation {
             Vec::new()
         };
         let escapes: Vec<u32> = self.planner.escapes().collect();
+        let interventions: Vec<u32> = self.planner.filter_interventions().collect();
         let m = &self.metrics;
         let drones: Vec<DroneReport> = (0..self.positions.len())
             .map(|i| {
@@ -64,6 +65,7 @@ impl Simulation {
                     optimized_length: shortened.get(i).map_or(metrics.path_length, |s| s.length),
                     straight_line_length: self.straight[i],
                     escapes: escapes[i],
+                    filter_interventions: interventions[i],
                     min_clearance: metrics.min_clearance,
                     reversals: metrics.reversals,
                     reached_time_s: metrics.first_reached.map(|s| self.clock.time_s(s)),
@@ -168,9 +170,11 @@ impl Simulation {
         RunReport {
             scenario: self.scenario_name.clone(),
             method: params.method.name().to_owned(),
+            safety: params.safety.name().to_owned(),
             seed: self.seed,
             success: reached == drones.len() && metrics.collisions == 0,
             termination: termination.name().to_owned(),
+            stopped_drones: self.stopped_drones(termination),
             steps: self.step,
             time_s: self.clock.time_s(self.step),
             min_separation: metrics.min_separation,
