@@ -4,6 +4,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use swarmfield::Method;
+use swarmfield::safety::SafetyMode;
 use swarmfield::scenario::Override;
 use swarmfield::spatial::IndexKind;
 
@@ -47,6 +48,9 @@ pub struct ScenarioArgs {
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Override the scenario's safety layer (`planner.safety`, default filter).
+    #[arg(long, value_enum)]
+    pub safety: Option<SafetyArg>,
     /// Override one key of the file before it is validated, e.g. `planner.dt=0.02`,
     /// `planner.method=escape`, `drones[0].goal=[20, 0, 5]` (VALUE is TOML; a bare word is a
     /// string); repeatable, later ones win.
@@ -151,6 +155,9 @@ pub struct BenchArgs {
     /// Neighbour search.
     #[arg(long, value_enum, default_value_t = IndexArg::Grid)]
     pub index: IndexArg,
+    /// The safety layer after the field.
+    #[arg(long, value_enum, default_value_t = SafetyArg::Filter)]
+    pub safety: SafetyArg,
     /// Seed of the synthetic scene.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -264,9 +271,30 @@ pub struct SweepArgs {
     /// `planner.method`: that is `--methods`); use a new --label or --out for new overrides.
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Override::parse)]
     pub set: Vec<Override>,
+    /// Override every scenario's safety layer (use a new --label or --out for each choice).
+    #[arg(long, value_enum)]
+    pub safety: Option<SafetyArg>,
     /// Generator options (family sweeps only).
     #[command(flatten)]
     pub options: GenOptionArgs,
+}
+
+/// The safety layer (`--safety`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SafetyArg {
+    /// Filter every command so a straight-line stop stays clear of everything in reach.
+    Filter,
+    /// Fly the field's command as it is (the paper's method alone).
+    Off,
+}
+
+impl From<SafetyArg> for SafetyMode {
+    fn from(s: SafetyArg) -> Self {
+        match s {
+            SafetyArg::Filter => Self::Filter,
+            SafetyArg::Off => Self::Off,
+        }
+    }
 }
 
 /// The four methods (`--method`).

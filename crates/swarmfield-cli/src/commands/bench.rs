@@ -33,7 +33,11 @@ pub fn run(args: &BenchArgs) -> Result<u8, Failure> {
         ));
     }
     let threads = super::check_threads(args.threads)?;
-    let swarm = SyntheticSwarm { seed: args.seed, ..SyntheticSwarm::new(args.drones, args.obstacles, args.neighbours) };
+    let swarm = SyntheticSwarm {
+        seed: args.seed,
+        safety: args.safety.into(),
+        ..SyntheticSwarm::new(args.drones, args.obstacles, args.neighbours)
+    };
     let config = BenchConfig { swarm, steps: args.steps, threads, index: args.index.into() };
     let report = bench::run(&config).map_err(|e| match e {
         // The library names its parameters after the flags.
@@ -44,7 +48,7 @@ pub fn run(args: &BenchArgs) -> Result<u8, Failure> {
         crate::output::print_stdout(&(serde_json::to_string(&report).map_err(Failure::output)? + "\n"))?;
     } else {
         crate::output::print_stdout(&format!(
-            "{} drones, {} spheres, {:.1} neighbours (measured {:.1}), {} steps, index {}, {} thread(s)\n\
+            "{} drones, {} spheres, {:.1} neighbours (measured {:.1}), {} steps, index {}, safety {}, {} thread(s)\n\
              {:.4e} agent-steps/s  {:.1} ns/agent-step  {:.4e} pair interactions/s\n\
              stepping {:.3} s, build {:.3} s, peak memory {:.1} MiB\n",
             report.drones,
@@ -53,6 +57,7 @@ pub fn run(args: &BenchArgs) -> Result<u8, Failure> {
             report.mean_neighbours,
             report.steps,
             report.index,
+            report.safety,
             report.threads,
             report.agent_steps_per_s,
             report.ns_per_agent_step,

@@ -17,11 +17,15 @@ use crate::viz;
 use swarmfield::Scenario;
 use swarmfield::scenario::Override;
 
-/// Loads the scenario with its `--set` overrides and validates it, then applies `--seed`.
+/// Loads the scenario with its `--set` overrides and validates it, then applies `--seed` and
+/// `--safety`.
 pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
     let mut scenario = Scenario::from_path_with(&args.scenario, &args.set).map_err(Failure::input)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
+    }
+    if let Some(safety) = args.safety {
+        scenario.params.safety = safety.into();
     }
     Ok(scenario)
 }

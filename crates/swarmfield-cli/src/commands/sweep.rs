@@ -28,6 +28,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use swarmfield::safety::SafetyMode;
 use swarmfield::scenario::Override;
 use swarmfield::sim::Record;
 use swarmfield::{Method, Scenario, SimOptions, Simulation};
@@ -94,12 +95,13 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
         bar.set_style(style.progress_chars("=> "));
     }
     let ran = AtomicUsize::new(0);
+    let safety = args.safety.map(SafetyMode::from);
     super::with_threads(threads, || {
         pending.par_iter().for_each(|&(i, method)| {
             if interrupt::requested() || write_error.lock().is_ok_and(|e| e.is_some()) {
                 return;
             }
-            let Some(line) = run_job(&scenes[i], method) else { return };
+            let Some(line) = run_job(&scenes[i], method, safety) else { return };
             let result = writer.lock().map_err(|_| anyhow!("writer poisoned")).and_then(|mut f| {
                 f.write_all(line.as_bytes())
                     .and_then(|()| f.flush())
@@ -138,9 +140,12 @@ pub fn run(args: &SweepArgs) -> Result<u8, Failure> {
 }
 
 /// Plans one job and returns its JSON line, or `None` when interrupted before the end.
-fn run_job(scene: &Scene, method: Method) -> Option<String> {
+fn run_job(scene: &Scene, method: Method, safety: Option<SafetyMode>) -> Option<String> {
     let mut scenario = scene.scenario.clone();
     scenario.params.method = method;
+    if let Some(safety) = safety {
+        scenario.params.safety = safety;
+    }
     // Only the shortcut needs the recorded path; metrics are exact without it. Without a
     // recording no timed trajectory is built, so the `trajectory_*` keys of the other methods
     // are null (the timed trajectory of a flight that is not shortened is a by-product, and

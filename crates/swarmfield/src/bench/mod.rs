@@ -51,6 +51,8 @@ pub struct BenchReport {
     pub steps: usize,
     /// Neighbour search (`grid` or `none`).
     pub index: String,
+    /// The safety layer (`filter` or `off`).
+    pub safety: String,
     /// Worker threads.
     pub threads: usize,
     /// Wall time of the scene build and planner set-up (s).
@@ -127,6 +129,7 @@ fn measure(config: &BenchConfig, threads: usize) -> Result<BenchReport> {
         mean_neighbours: if agent_steps > 0.0 { drone_interactions / agent_steps } else { 0.0 },
         steps,
         index: config.index.name().to_owned(),
+        safety: config.swarm.safety.name().to_owned(),
         threads,
         build_s,
         wall_s,

@@ -19,6 +19,7 @@ use crate::math::{Real, Vec3};
 use crate::obstacle::Obstacle;
 use crate::params::{Method, PlannerParams};
 use crate::rng::DroneRng;
+use crate::safety::SafetyMode;
 use crate::scenario::{Drone, Scenario};
 use crate::spatial::DroneGrid;
 
@@ -46,13 +47,23 @@ pub struct SyntheticSwarm {
     pub travel: Real,
     /// Method the scenario runs.
     pub method: Method,
+    /// The safety layer.
+    pub safety: SafetyMode,
 }
 
 impl SyntheticSwarm {
-    /// A swarm with `escape`, seed 1 and a travel of 1000 world units.
+    /// A swarm with `escape` and the safety filter, seed 1 and a travel of 1000 world units.
     #[must_use]
     pub fn new(drones: usize, obstacles: usize, neighbours: Real) -> Self {
-        Self { drones, obstacles, neighbours, seed: 1, travel: 1000.0, method: Method::Escape }
+        Self {
+            drones,
+            obstacles,
+            neighbours,
+            seed: 1,
+            travel: 1000.0,
+            method: Method::Escape,
+            safety: SafetyMode::Filter,
+        }
     }
 
     /// The lattice spacing `a` for the requested density, with the default parameters.
@@ -111,7 +122,7 @@ impl SyntheticSwarm {
                 &format!("must be 1 to {}", crate::scenario::MAX_STEPS),
             ));
         }
-        let params = PlannerParams { method: self.method, max_steps, ..PlannerParams::default() };
+        let params = PlannerParams { method: self.method, safety: self.safety, max_steps, ..PlannerParams::default() };
         let r_safe = params.safety_radius;
         let a = self.spacing(&params);
         let jitter = (0.45 * (a - 2.0 * r_safe - 0.01)).max(0.0);

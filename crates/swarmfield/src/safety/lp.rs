@@ -289,8 +289,7 @@ mod tests {
                     candidates.push(p0 + dir * disc.sqrt());
                     candidates.push(p0 - dir * disc.sqrt());
                 }
-                for c in b + 1..m {
-                    let pc = planes[c];
+                for &pc in &planes[b + 1..] {
                     let det3 = pa.normal.dot(pb.normal.cross(pc.normal));
                     if det3.abs() < 1e-8 {
                         continue;
