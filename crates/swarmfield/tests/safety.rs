@@ -1,0 +1,242 @@
+//! The safety layer: with the filter, no collision at any step or between steps (the metrics
+//! check the exact continuous motion of every step), over generated scenes of every family and
+//! random scenes of spheres, boxes, cylinders and moving obstacles; with `safety = "off"`, the
+//! results of the paper's method alone, bit for bit.
+
+use swarmfield::generate::{Family, GenOptions, generate};
+use swarmfield::safety::SafetyMode;
+use swarmfield::scenario::Format;
+use swarmfield::{Method, RunReport, Scenario, SimOptions, Simulation};
+
+/// Plans with every step recorded; checks every recorded position and velocity is finite.
+fn fly(scenario: &Scenario) -> RunReport {
+    let outcome = Simulation::new(scenario, SimOptions::default()).run();
+    for frame in &outcome.trajectory.frames {
+        assert!(frame.positions.iter().chain(&frame.velocities).all(|v| v.is_finite()), "{}", scenario.name);
+    }
+    outcome.report
+}
+
+/// No collision episode, no separation below `2 r`, no clearance below 0.
+fn assert_safe(report: &RunReport, scenario: &Scenario) {
+    let contact = 2.0 * scenario.params.safety_radius;
+    assert_eq!(report.collisions, 0, "{}: {report:?}", scenario.name);
+    assert!(
+        report.min_separation.is_none_or(|s| s >= contact),
+        "{}: separation {:?}",
+        scenario.name,
+        report.min_separation
+    );
+    assert!(report.min_clearance.is_none_or(|c| c >= 0.0), "{}: clearance {:?}", scenario.name, report.min_clearance);
+}
+
+/// A small deterministic generator for the random scenes.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// Drones crossing a box of spheres, boxes and vertical cylinders, some of them moving (at most
+/// 0.8 of the drones' speed limit, by velocity or waypoints), under `method`.
+fn random_scene(seed: u64, method: Method) -> Option<Scenario> {
+    let mut rng = Lcg(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let mut text =
+        format!("name = \"random-{seed}\"\nseed = {seed}\n[planner]\nmethod = \"{method}\"\nmax_steps = 2500\n");
+    // One scene in two has its own limits and a weak field, which alone often collides.
+    if rng.next() < 0.5 {
+        text += &format!(
+            "obstacle_gain = {:.3}\ndrone_gain = {:.3}\nattractive_gain = {:.2}\nmax_accel = {:.2}\ndt = {:.3}\nsafety_radius = {:.2}\n",
+            rng.range(0.02, 1.0),
+            rng.range(0.02, 1.0),
+            rng.range(5.0, 60.0),
+            rng.range(2.0, 12.0),
+            rng.range(0.02, 0.1),
+            rng.range(0.3, 0.6)
+        );
+    }
+    let v_max = 2.0 * 0.8;
+    for _ in 0..(3.0 + rng.next() * 8.0) as usize {
+        let c = [rng.range(5.0, 15.0), rng.range(-6.0, 6.0), rng.range(-3.0, 3.0)];
+        let motion = match (rng.next() * 4.0) as u32 {
+            0 => {
+                let (a, b) = (rng.range(0.0, std::f64::consts::TAU), rng.range(0.2, 1.0) * v_max);
+                format!("velocity = [{:.3}, {:.3}, {:.3}]\n", 0.3 * b * a.cos(), b * a.sin(), 0.2 * b * a.cos())
+            }
+            1 => {
+                let (dy, t) = (rng.range(-6.0, 6.0), rng.range(4.0, 12.0));
+                let speed_ok = dy.abs() / t < v_max;
+                if speed_ok {
+                    format!(
+                        "waypoints = [[0.0, {:.3}, {:.3}, {:.3}], [{t:.3}, {:.3}, {:.3}, {:.3}]]\n",
+                        c[0],
+                        c[1],
+                        c[2],
+                        c[0],
+                        c[1] + dy,
+                        c[2]
+                    )
+                } else {
+                    String::new()
+                }
+            }
+            _ => String::new(),
+        };
+        // A waypoint motion places the obstacle itself.
+        let at = |key: &str| {
+            if motion.starts_with("waypoints") {
+                String::new()
+            } else {
+                format!("{key} = [{:.3}, {:.3}, {:.3}]\n", c[0], c[1], c[2])
+            }
+        };
+        let shape = match (rng.next() * 3.0) as u32 {
+            0 => format!("shape = \"sphere\"\n{}radius = {:.3}\n", at("center"), rng.range(0.4, 2.0)),
+            1 => format!(
+                "shape = \"box\"\n{}size = [{:.3}, {:.3}, {:.3}]\n",
+                at("center"),
+                rng.range(0.5, 3.0),
+                rng.range(0.5, 3.0),
+                rng.range(0.5, 3.0)
+            ),
+            _ => format!(
+                "shape = \"cylinder\"\n{}radius = {:.3}\nheight = {:.3}\n",
+                at("base"),
+                rng.range(0.3, 1.2),
+                rng.range(2.0, 6.0)
+            ),
+        };
+        text += &format!("[[obstacles]]\n{shape}{motion}");
+    }
+    for i in 0..(2.0 + rng.next() * 5.0) as usize {
+        let y = -6.0 + 2.5 * i as f64;
+        text += &format!(
+            "[[drones]]\nstart = [0.0, {y:.3}, {:.3}]\ngoal = [{:.3}, {:.3}, {:.3}]\n",
+            rng.range(-2.0, 2.0),
+            rng.range(19.0, 22.0),
+            -y + rng.range(-1.0, 1.0),
+            rng.range(-2.0, 2.0)
+        );
+    }
+    Scenario::from_str_as(&text, Format::Toml, "random.toml").ok()
+}
+
+#[test]
+fn the_filter_never_collides_in_generated_scenes_of_every_family() {
+    let (mut scenes, mut intervened) = (0, 0);
+    for family in Family::ALL {
+        for seed in 0..12 {
+            let file = generate(family, seed, &GenOptions::default()).unwrap();
+            let mut scenario = Scenario::from_file(&file, "generated").unwrap();
+            for method in [Method::Classical, Method::Full] {
+                scenario.params.method = method;
+                scenario.params.max_steps = 2500;
+                let report = fly(&scenario);
+                assert_safe(&report, &scenario);
+                scenes += 1;
+                intervened += usize::from(report.drones.iter().any(|d| d.filter_interventions > 0));
+            }
+        }
+    }
+    // Classical APF alone collides in the swap and trap families: the filter had work to do.
+    assert!(scenes == 144 && intervened >= 20, "{intervened} of {scenes} scenes needed the filter");
+}
+
+#[test]
+fn the_filter_never_collides_among_random_static_and_moving_obstacles() {
+    let (mut scenes, mut intervened, mut moving, mut unsafe_alone) = (0, 0, 0, 0);
+    for seed in 0..160 {
+        let method = if seed % 2 == 0 { Method::Classical } else { Method::Full };
+        let Some(mut scenario) = random_scene(seed, method) else { continue };
+        let report = fly(&scenario);
+        assert_safe(&report, &scenario);
+        scenes += 1;
+        intervened += usize::from(report.drones.iter().any(|d| d.filter_interventions > 0));
+        moving += usize::from(scenario.obstacles.iter().any(|o| o.motion.is_some()));
+        // The same scene without the filter: the guarantee must be the filter's.
+        scenario.params.safety = SafetyMode::Off;
+        unsafe_alone += usize::from(fly(&scenario).collisions > 0);
+    }
+    let counts = format!("{scenes} scenes, {intervened} filtered, {moving} moving, {unsafe_alone} collide unfiltered");
+    eprintln!("{counts}");
+    assert!(scenes >= 100 && intervened >= 30 && moving >= 60 && unsafe_alone >= 15, "{counts}");
+}
+
+#[test]
+fn a_drone_walled_in_is_reported_blocked_early() {
+    // Its goal is inside a closed box cage (six walls, 0.4 thick, 3 inside), and its field
+    // hardly repels obstacles (k1 = 1e-12), so the field alone would fly it through a wall. The
+    // filter holds it at the cage; the run ends soon after, while the other drone arrives.
+    let mut text = String::from("[planner]\nmethod = \"escape\"\nobstacle_gain = 1e-12\nmax_steps = 20000\n");
+    for axis in 0..3 {
+        for side in [-1.0, 1.0] {
+            let (mut centre, mut size) = ([20.0, 0.0, 0.0], [3.8; 3]);
+            centre[axis] += side * 1.7;
+            size[axis] = 0.4;
+            text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = {centre:?}\nsize = {size:?}\n");
+        }
+    }
+    text += "[[drones]]\nstart = [0.0, 0.0, 0.0]\ngoal = [20.0, 0.0, 0.0]\n";
+    text += "[[drones]]\nstart = [0.0, 5.0, 0.0]\ngoal = [5.0, 5.0, 0.0]\n";
+    let mut scenario = Scenario::from_str_as(&text, Format::Toml, "walled.toml").unwrap();
+    let report = fly(&scenario);
+    assert_safe(&report, &scenario);
+    assert_eq!(report.termination, "blocked", "{report:?}");
+    assert_eq!(report.stopped_drones, vec!["d1".to_owned()]);
+    assert!(!report.success && report.drones[1].reached);
+    // The budget is 20,000 steps; blocked takes a 10 s window (200 steps) after the arrival.
+    assert!(report.steps < 1000, "ended after {} steps", report.steps);
+    // Unfiltered, the drone flies into the cage.
+    scenario.params.safety = SafetyMode::Off;
+    assert!(fly(&scenario).collisions > 0);
+}
+
+/// The keys a report had before the safety layer, recursively: what the pins hold.
+fn without_new_keys(value: &serde_json::Value) -> serde_json::Value {
+    match value {
+        serde_json::Value::Object(map) => map
+            .iter()
+            .filter(|(k, _)| !matches!(k.as_str(), "safety" | "filter_interventions" | "stopped_drones"))
+            .map(|(k, v)| (k.clone(), without_new_keys(v)))
+            .collect(),
+        serde_json::Value::Array(items) => items.iter().map(without_new_keys).collect(),
+        other => other.clone(),
+    }
+}
+
+#[test]
+fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
+    // tests/pinned holds `run --json --method M` of every bundled scene and method, made by the
+    // release before the safety layer existed (so before world surfaces too).
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(format!("{root}/scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_stem().unwrap().to_str().unwrap().to_owned();
+        let pinned_path = format!("{root}/crates/swarmfield/tests/pinned/{name}.full.json");
+        if !std::path::Path::new(&pinned_path).exists() {
+            continue;
+        }
+        let mut scenario = Scenario::from_path(&path).unwrap();
+        scenario.params.safety = SafetyMode::Off;
+        for method in Method::ALL {
+            scenario.params.method = method;
+            let pinned: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(format!("{root}/crates/swarmfield/tests/pinned/{name}.{method}.json"))
+                    .unwrap(),
+            )
+            .unwrap();
+            let report = serde_json::to_value(Simulation::new(&scenario, SimOptions::default()).run().report).unwrap();
+            assert_eq!(without_new_keys(&report), pinned, "{name} {method}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 32, "{checked} pinned runs");
+}
