@@ -17,12 +17,13 @@
 //! **The constraint.** A command is safe for a barrier if, after the step, the drone can still
 //! stop along a straight line without crossing it. Braking at `a_max` from speed `V` covers at
 //! most `V^2 / (2 a_max)`, of which at most `s V / (2 a_max)` along `-n` for an approach speed
-//! `s = max(0, -n . (v' - u))`, and `V <= v_max + |u|` relative to the plane. The plane's
+//! `s = max(0, -n . (v' - u))`. Every command of the acceleration ball has a speed of at most
+//! `B = min(v_max, |v| + a_max dt)`, so `V <= B + |u|` relative to the plane. The plane's
 //! clearance after the step is `c + dt n . (v' - u)`; requiring it to cover that braking
 //! distance gives one half-space in velocity space per barrier:
 //!
 //! ```text
-//! n . v'  >=  n . u  -  share c / tau,      tau = dt + (v_max + |u|) / (2 a_max)   (seconds)
+//! n . v'  >=  n . u  -  share c / tau,      tau = dt + (B + |u|) / (2 a_max)   (seconds)
 //! ```
 //!
 //! A drone already in contact (`c < 0`, which the filter never causes but a measured state can
@@ -38,10 +39,10 @@
 //! barrier and the acceleration ball). When the half-spaces and the acceleration ball have no
 //! common point the drone is *strained* for that step, and it flies the straight-line stop
 //! ([`SafetyLimits::stop_command`]): the previous step's command certified that this stop is
-//! clear of every static barrier, so it is the one command known to be safe. Among moving
-//! barriers a stop is no certificate (the obstacle keeps coming), so there the least-violating
-//! command ([`least_violating`]) is flown instead. The argument, its assumptions and its limits
-//! are in `docs/ALGORITHM.md`.
+//! clear of every static barrier, so it is the one command known to be safe. Where a stop is no
+//! certificate (a moving obstacle keeps coming; another drone's committed motion overlaps this
+//! drone's place) the least-violating command ([`least_violating`]) is flown instead. The
+//! argument, its assumptions and its limits are in `docs/ALGORITHM.md`.
 
 mod lp;
 mod swarm;
@@ -113,8 +114,8 @@ pub struct SafetyLimits {
 }
 
 impl SafetyLimits {
-    /// `tau = dt + (v_max + surface_speed) / (2 a_max)` (s): a barrier at clearance `c` may be
-    /// approached at `c / tau`.
+    /// `tau = dt + (v_max + surface_speed) / (2 a_max)` (s): the longest horizon, for a drone
+    /// that may fly at `v_max` ([`SafetyLimits::horizon_for`] with `B = v_max`).
     ///
     /// ```
     /// use swarmfield::safety::SafetyLimits;
@@ -123,7 +124,30 @@ impl SafetyLimits {
     /// ```
     #[must_use]
     pub fn horizon_s(&self, surface_speed: Real) -> Real {
-        self.dt + (self.max_speed + surface_speed) / (2.0 * self.max_accel)
+        self.horizon_for(self.max_speed, surface_speed)
+    }
+
+    /// `tau = dt + (speed_bound + surface_speed) / (2 a_max)` (s): a barrier at clearance `c`
+    /// may be approached at `c / tau` by a drone whose next command is at most `speed_bound`
+    /// fast.
+    #[must_use]
+    pub fn horizon_for(&self, speed_bound: Real, surface_speed: Real) -> Real {
+        self.dt + (speed_bound + surface_speed) / (2.0 * self.max_accel)
+    }
+
+    /// `B = min(v_max, |v| + a_max dt)`: the speed no command of the acceleration ball around
+    /// `current` exceeds.
+    ///
+    /// ```
+    /// use swarmfield::safety::SafetyLimits;
+    /// use swarmfield::math::Vec3;
+    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
+    /// assert!((l.speed_bound(Vec3::X) - 1.5).abs() < 1e-12);
+    /// assert_eq!(l.speed_bound(Vec3::X * 1.9), 2.0);
+    /// ```
+    #[must_use]
+    pub fn speed_bound(&self, current: Vec3) -> Real {
+        (current.length() + self.accel_step()).min(self.max_speed)
     }
 
     /// Clearance within which a static one-sided barrier can bind: `v_max tau`. A reciprocal
@@ -249,26 +273,27 @@ impl Barrier {
         Self { clearance, normal: unit_or(offset, fallback), velocity: Vec3::ZERO, share: 1.0 }
     }
 
-    /// Whether the barrier can bind a command of speed at most `v_max`.
+    /// Whether the barrier can bind a command of speed at most `speed_bound`.
     #[must_use]
-    pub fn in_reach(&self, limits: &SafetyLimits) -> bool {
+    pub fn in_reach(&self, limits: &SafetyLimits, speed_bound: Real) -> bool {
         let u = self.velocity.length();
-        self.share * self.clearance < (limits.max_speed + u) * limits.horizon_s(u)
+        self.share * self.clearance < (speed_bound + u) * limits.horizon_for(speed_bound, u)
     }
 
-    /// The velocity half-space of the commands that are safe for this barrier (module docs).
+    /// The velocity half-space of the commands at most `speed_bound` fast that are safe for
+    /// this barrier (module docs).
     ///
     /// ```
     /// use swarmfield::safety::{Barrier, SafetyLimits};
     /// use swarmfield::math::Vec3;
     /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
     /// // A floor 0.1 below: descend at most 0.1 / 0.25 = 0.4 units/s.
-    /// let h = Barrier::surface(0.1, Vec3::Z).half_space(&l);
+    /// let h = Barrier::surface(0.1, Vec3::Z).half_space(&l, 2.0);
     /// assert!((h.offset + 0.4).abs() < 1e-12 && h.normal == Vec3::Z);
     /// ```
     #[must_use]
-    pub fn half_space(&self, limits: &SafetyLimits) -> HalfSpace {
-        let tau = limits.horizon_s(self.velocity.length());
+    pub fn half_space(&self, limits: &SafetyLimits, speed_bound: Real) -> HalfSpace {
+        let tau = limits.horizon_for(speed_bound, self.velocity.length());
         HalfSpace { normal: self.normal, offset: self.normal.dot(self.velocity) - self.share * self.clearance / tau }
     }
 }
@@ -309,10 +334,14 @@ pub fn filter_command(
     scratch: &mut Vec<HalfSpace>,
 ) -> Filtered {
     scratch.clear();
-    let mut moving = false;
-    scratch.extend(barriers.into_iter().filter(|b| b.in_reach(limits)).map(|b| {
-        moving |= b.velocity != Vec3::ZERO;
-        b.half_space(limits)
+    // Whether the stop is certified: the last step kept it clear of every barrier, which a
+    // moving one (it keeps coming) or a future overlap (another drone's committed motion over
+    // this one) breaks.
+    let mut certified = true;
+    let bound = limits.speed_bound(current);
+    scratch.extend(barriers.into_iter().filter(|b| b.in_reach(limits, bound)).map(|b| {
+        certified &= b.velocity == Vec3::ZERO && b.clearance >= 0.0;
+        b.half_space(limits, bound)
     }));
     if scratch.iter().all(|h| h.violation(desired) <= 0.0) {
         return Filtered { velocity: desired, changed: false, strained: false };
@@ -325,7 +354,7 @@ pub fn filter_command(
     let target = desired - current;
     let (velocity, strained) = match closest_feasible(scratch, radius, target) {
         Ok(w) => (clamp_length(current + w, limits.max_speed), false),
-        Err(_) if !moving => (limits.stop_command(current), true),
+        Err(_) if certified => (limits.stop_command(current), true),
         Err(_) => (clamp_length(current + least_violating(scratch, radius, target).0, limits.max_speed), true),
     };
     Filtered { velocity, changed: velocity != desired, strained }

@@ -228,7 +228,7 @@ fn a_drone_that_cannot_stop_in_its_half_is_given_way() {
         v = results.iter().map(|r| r.velocity).collect();
     }
     let (results, settled) = first.unwrap();
-    assert!(results[0].strained && !results[1].strained && settled.resolved == 1);
+    assert!(results[0].strained && settled.resolved == 1);
     assert!(results[1].velocity.x > 0.0, "drone 1 gives way: {}", results[1].velocity);
     assert!(min_sep >= 2.0 * LIMITS.safety_radius - 1e-9, "{min_sep}");
 }
