@@ -15,19 +15,21 @@ pub const COMPARE_SIZE: (u32, u32) = (1600, 1300);
 /// Size of the convergence figure.
 pub const CONVERGENCE_SIZE: (u32, u32) = (1200, 700);
 
-/// The obstacle as the viewer draws it.
+/// The obstacle as the viewer draws it; `None` for an unbounded shape (a world surface), which
+/// is not drawn as an obstacle and must not stretch the scene's bounds.
 #[must_use]
-pub fn obstacle_view(shape: &Shape) -> ObstacleView {
-    match shape {
+pub fn obstacle_view(shape: &Shape) -> Option<ObstacleView> {
+    Some(match shape {
         Shape::Sphere(s) => ObstacleView::Sphere { center: s.center.to_array(), radius: s.radius },
         Shape::Box(b) => ObstacleView::Box { center: b.center.to_array(), size: b.size.to_array() },
         Shape::Cylinder(c) => ObstacleView::Cylinder { base: c.base.to_array(), radius: c.radius, height: c.height },
+        other if other.is_unbounded() => return None,
         other => {
             // Shapes without a dedicated view are drawn as their bounding box.
             let b = other.aabb();
             ObstacleView::Box { center: ((b.min + b.max) * 0.5).to_array(), size: (b.max - b.min).to_array() }
         }
-    }
+    })
 }
 
 /// Headline metrics for a panel subtitle.
@@ -82,7 +84,7 @@ fn assemble(
         title,
         safety_radius: scenario.params.safety_radius,
         sample_dt_s: sample_dt_s.max(f64::MIN_POSITIVE),
-        obstacles: scenario.obstacles.iter().map(|o| obstacle_view(&o.shape)).collect(),
+        obstacles: scenario.obstacles.iter().filter_map(|o| obstacle_view(&o.shape)).collect(),
         drones,
         subtitle: Some(headline(report)),
         goal_tolerance: Some(scenario.params.goal_tolerance),

@@ -12,21 +12,25 @@
 //!
 //! Shapes: [`Sphere`], axis-aligned [`Cuboid`] (`shape = "box"`) and vertical [`Cylinder`], each
 //! in closed form (see their modules); segment clearances of boxes and cylinders minimise their
-//! convex signed distance along the segment ([`convex_segment_min`]).
+//! convex signed distance along the segment ([`convex_segment_min`]). The world's surfaces
+//! (floor, ceiling, geofence walls, `[world]` in a scenario) are [`Plane`]s: solid half-spaces,
+//! unbounded, static, and asked through the same three queries as every other shape.
 
 mod aabb;
 mod convex;
 mod cuboid;
 mod cylinder;
+mod plane;
 mod sphere;
 
 pub use aabb::Aabb;
 pub use convex::{GOLDEN_ITERATIONS, convex_min, convex_segment_min};
 pub use cuboid::Cuboid;
 pub use cylinder::Cylinder;
+pub use plane::Plane;
 pub use sphere::Sphere;
 
-use crate::math::{Real, Vec3};
+use crate::math::{Real, Vec3, segment_closest_t};
 use serde::{Deserialize, Serialize};
 
 /// Result of a distance query: signed distance to the surface and outward unit normal.
@@ -49,6 +53,8 @@ pub enum Shape {
     Box(Cuboid),
     /// A vertical cylinder.
     Cylinder(Cylinder),
+    /// A solid half-space: a world surface (floor, ceiling, wall). Unbounded and static.
+    Plane(Plane),
 }
 
 impl Shape {
@@ -68,6 +74,7 @@ impl Shape {
             Self::Sphere(s) => s.distance(p),
             Self::Box(bx) => bx.distance(p),
             Self::Cylinder(c) => c.distance(p),
+            Self::Plane(pl) => pl.distance(p),
         }
     }
 
@@ -86,7 +93,34 @@ impl Shape {
             Self::Sphere(s) => s.segment_distance(a, b),
             Self::Box(bx) => bx.segment_distance(a, b),
             Self::Cylinder(c) => c.segment_distance(a, b),
+            Self::Plane(pl) => pl.segment_distance(a, b),
         }
+    }
+
+    /// A lower bound of [`Shape::segment_distance`], cheap to compute: the distance from the
+    /// segment to the ball of [`Shape::bounding_radius`] around [`Shape::center`] (exact for a
+    /// sphere), and the exact value for a plane, which has no bounding ball.
+    ///
+    /// ```
+    /// use swarmfield::geometry::{Cuboid, Shape};
+    /// use swarmfield::math::Vec3;
+    /// let b = Shape::Box(Cuboid { center: Vec3::ZERO, size: Vec3::splat(2.0) });
+    /// let (p, q) = (Vec3::new(-5.0, 4.0, 0.0), Vec3::new(5.0, 4.0, 0.0));
+    /// assert!(b.segment_lower_bound(p, q) <= b.segment_distance(p, q));
+    /// ```
+    #[must_use]
+    pub fn segment_lower_bound(&self, a: Vec3, b: Vec3) -> Real {
+        if let Self::Plane(pl) = self {
+            return pl.segment_distance(a, b);
+        }
+        let c = self.center();
+        a.lerp(b, segment_closest_t(a, b, c)).distance(c) - self.bounding_radius()
+    }
+
+    /// Whether the shape is unbounded (a plane): its box is infinite, it has no bounding ball.
+    #[must_use]
+    pub fn is_unbounded(&self) -> bool {
+        matches!(self, Self::Plane(_))
     }
 
     /// Axis-aligned bounding box of the shape.
@@ -103,17 +137,20 @@ impl Shape {
             Self::Sphere(s) => s.aabb(),
             Self::Box(bx) => bx.aabb(),
             Self::Cylinder(c) => c.aabb(),
+            Self::Plane(pl) => pl.aabb(),
         }
     }
 
     /// A representative centre point (for drawing and for reports): the centre of a sphere or
-    /// box, the centre of a cylinder's axis.
+    /// box, the centre of a cylinder's axis; for a plane, which has none, the point of the plane
+    /// nearest the origin.
     #[must_use]
     pub fn center(&self) -> Vec3 {
         match self {
             Self::Sphere(s) => s.center,
             Self::Box(b) => b.center,
             Self::Cylinder(c) => c.base + Vec3::Z * (0.5 * c.height),
+            Self::Plane(pl) => pl.foot_of_origin(),
         }
     }
 
@@ -131,11 +168,12 @@ impl Shape {
             Self::Sphere(s) => Self::Sphere(Sphere { center: s.center + offset, ..s }),
             Self::Box(b) => Self::Box(Cuboid { center: b.center + offset, ..b }),
             Self::Cylinder(c) => Self::Cylinder(Cylinder { base: c.base + offset, ..c }),
+            Self::Plane(pl) => Self::Plane(pl.translated(offset)),
         }
     }
 
     /// Radius of a ball around [`Shape::center`] that holds the whole shape (a sphere's own
-    /// radius, a box's half diagonal, a cylinder's `sqrt(R^2 + (H/2)^2)`).
+    /// radius, a box's half diagonal, a cylinder's `sqrt(R^2 + (H/2)^2)`; infinite for a plane).
     ///
     /// ```
     /// use swarmfield::geometry::{Shape, Cuboid};
@@ -149,6 +187,7 @@ impl Shape {
             Self::Sphere(s) => s.radius,
             Self::Box(b) => 0.5 * b.size.length(),
             Self::Cylinder(c) => c.radius.hypot(0.5 * c.height),
+            Self::Plane(_) => Real::INFINITY,
         }
     }
 }

@@ -51,6 +51,7 @@ fn surface_samples(shape: &Shape, n: usize) -> Vec<Vec3> {
                 }
             }
         }
+        Shape::Plane(_) => unreachable!("a plane's surface is unbounded: its oracle tests are in plane.rs"),
     }
     out
 }

@@ -16,20 +16,21 @@
 
 use super::Obstacle;
 use crate::geometry::{Aabb, convex_min, convex_segment_min};
-use crate::math::{Real, Vec3, segment_closest_t};
+use crate::math::{Real, Vec3};
 
 impl Obstacle {
-    /// A lower bound of [`Obstacle::swept_segment_distance`], cheap to compute: the larger of
-    /// the distance from the segment to the shape's bounding ball (swept along its path for a
-    /// moving one) and, for a moving one, to the bounding box of everything it sweeps (unbounded
-    /// along a velocity).
+    /// A lower bound of [`Obstacle::swept_segment_distance`], cheap to compute: for a static
+    /// obstacle [`crate::geometry::Shape::segment_lower_bound`] (the bounding ball; a plane's
+    /// exact value); for a moving one the larger of the distance from the segment to the
+    /// shape's bounding ball swept along its path and to the bounding box of everything it
+    /// sweeps (unbounded along a velocity).
     #[must_use]
     pub fn swept_lower_bound(&self, a: Vec3, b: Vec3) -> Real {
+        let Some(m) = &self.motion else {
+            return self.shape.segment_lower_bound(a, b);
+        };
         let c = self.shape.center();
         let r = self.shape.bounding_radius();
-        let Some(m) = &self.motion else {
-            return a.lerp(b, segment_closest_t(a, b, c)).distance(c) - r;
-        };
         let bb = self.shape.aabb();
         let swept_box = m.swept_pieces().into_iter().fold(bb, |acc, (p, q, ray)| {
             let mut piece =

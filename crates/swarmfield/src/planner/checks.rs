@@ -3,6 +3,7 @@
 //! state. A scenario file goes through the full validation of [`crate::scenario`] instead.
 
 use crate::error::{Error, Result};
+use crate::geometry::Shape;
 use crate::math::Vec3;
 use crate::obstacle::Obstacle;
 use crate::params::PlannerParams;
@@ -35,20 +36,33 @@ pub(super) fn check_parts(goals: &[Vec3], obstacles: &[Obstacle], params: &Plann
     check_obstacles(obstacles)
 }
 
-/// Every obstacle's bounding box must be finite.
+/// Every bounded obstacle's bounding box must be finite; a plane (unbounded, its box infinite)
+/// must have a finite unit normal and a finite offset, and must not move.
 pub(super) fn check_obstacles(obstacles: &[Obstacle]) -> Result<()> {
-    match obstacles.iter().position(|o| {
-        let b = o.shape.aabb();
-        !(b.min.is_finite() && b.max.is_finite())
-    }) {
-        Some(j) => Err(Error::InvalidParameter {
-            field: format!("obstacles[{j}]"),
-            value: "non-finite".into(),
-            rule: "placement and size must be finite".into(),
-        }),
-        None => Ok(()),
+    for (j, o) in obstacles.iter().enumerate() {
+        let problem = match o.shape {
+            Shape::Plane(p) if !(p.normal.is_finite() && p.offset.is_finite()) => {
+                Some(("non-finite", "a plane's normal and offset must be finite"))
+            }
+            Shape::Plane(p) if (p.normal.length() - 1.0).abs() > UNIT_TOLERANCE => {
+                Some(("not a unit normal", "a plane's normal must have length 1"))
+            }
+            Shape::Plane(_) if o.is_moving() => Some(("moving", "a plane is a world surface and cannot move")),
+            Shape::Plane(_) => None,
+            shape => {
+                let b = shape.aabb();
+                (!(b.min.is_finite() && b.max.is_finite())).then_some(("non-finite", "placement and size must be finite"))
+            }
+        };
+        if let Some((value, rule)) = problem {
+            return Err(Error::InvalidParameter { field: format!("obstacles[{j}]"), value: value.into(), rule: rule.into() });
+        }
     }
+    Ok(())
 }
+
+/// How far from 1 a plane's normal may be (relative rounding of a normalised vector is ~1e-16).
+const UNIT_TOLERANCE: f64 = 1e-9;
 
 /// One finite position and velocity per drone (`n` drones).
 pub(super) fn check_state(n: usize, positions: &[Vec3], velocities: &[Vec3]) -> Result<()> {
@@ -70,4 +84,37 @@ pub(super) fn check_state(n: usize, positions: &[Vec3], velocities: &[Vec3]) -> 
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Plane, Sphere};
+    use crate::obstacle::Motion;
+
+    fn plane(normal: Vec3, offset: f64, motion: Option<Motion>) -> Obstacle {
+        Obstacle { shape: Shape::Plane(Plane { normal, offset }), motion }
+    }
+
+    #[test]
+    fn a_plane_passes_though_its_box_is_infinite() {
+        let ball = Obstacle { shape: Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 }), motion: None };
+        let tilted = Vec3::new(1.0, 1.0, 1.0).normalize();
+        assert!(check_obstacles(&[ball, plane(Vec3::Z, 0.0, None), plane(tilted, -3.0, None)]).is_ok());
+    }
+
+    #[test]
+    fn a_bad_plane_is_refused_with_its_index_and_rule() {
+        let floor = plane(Vec3::Z, 0.0, None);
+        let cases = [
+            (plane(Vec3::new(0.0, 0.0, 2.0), 0.0, None), "length 1"),
+            (plane(Vec3::new(f64::NAN, 0.0, 1.0), 0.0, None), "must be finite"),
+            (plane(Vec3::Z, f64::INFINITY, None), "must be finite"),
+            (plane(Vec3::Z, 0.0, Some(Motion::Velocity(Vec3::X))), "cannot move"),
+        ];
+        for (bad, rule) in cases {
+            let err = check_obstacles(&[floor.clone(), bad]).unwrap_err().to_string();
+            assert!(err.contains("obstacles[1]") && err.contains(rule), "{err}");
+        }
+    }
 }

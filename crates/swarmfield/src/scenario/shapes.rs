@@ -204,6 +204,10 @@ pub(super) fn to_file(o: &Obstacle) -> ObstacleFile {
             radius: Some(sp.radius),
             ..ObstacleFile::default()
         },
+        // A file's surfaces are its `[world]` table, never an obstacle: a plane put among a
+        // scenario's obstacles by a program has no file form, and is written so that reading
+        // the file back refuses it (`obstacles[j].shape`) instead of dropping it unseen.
+        Shape::Plane(_) => ObstacleFile { shape: Some("plane".into()), ..ObstacleFile::default() },
     };
     match &o.motion {
         None => {}

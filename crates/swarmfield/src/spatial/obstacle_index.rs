@@ -9,6 +9,12 @@
 //!
 //! Only the obstacles given to [`ObstacleIndex::new`] are indexed: a caller with moving
 //! obstacles indexes the static ones and keeps the moving ones in a list of its own.
+//!
+//! An unbounded obstacle (a world surface, [`crate::geometry::Plane`]) has an infinite box whose
+//! centre is not a number, so it cannot be split by the hierarchy. Such boxes are kept in a short
+//! list of their own that every query tests with the same box distance (well defined for an
+//! infinite box: zero where it is infinite on both sides of an axis), so a caller sees them
+//! exactly as it sees the others. A world has at most six.
 
 use crate::geometry::Aabb;
 use crate::math::{Real, Vec3};
@@ -47,39 +53,50 @@ pub struct ObstacleIndex {
     nodes: Vec<Node>,
     /// Item boxes in leaf order, with the obstacle index of each.
     items: Vec<(Aabb, u32)>,
+    /// Boxes that are not finite (unbounded obstacles), tested on every query.
+    unbounded: Vec<(Aabb, u32)>,
 }
 
 impl ObstacleIndex {
     /// Indexes the given `(obstacle index, bounding box)` pairs.
     #[must_use]
     pub fn new(boxes: impl IntoIterator<Item = (usize, Aabb)>) -> Self {
-        let mut items: Vec<(Aabb, u32)> = boxes.into_iter().map(|(j, b)| (b, j as u32)).collect();
+        let (mut items, unbounded): (Vec<(Aabb, u32)>, Vec<(Aabb, u32)>) = boxes
+            .into_iter()
+            .map(|(j, b)| (b, j as u32))
+            .partition(|(b, _)| b.min.is_finite() && b.max.is_finite());
         let mut nodes = Vec::with_capacity(2 * items.len().div_ceil(LEAF_SIZE));
         if !items.is_empty() {
             build(&mut nodes, &mut items, 0);
         }
-        Self { nodes, items }
+        Self { nodes, items, unbounded }
     }
 
     /// Number of indexed obstacles.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.items.len()
+        self.items.len() + self.unbounded.len()
     }
 
     /// Whether nothing is indexed.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.items.is_empty()
+        self.len() == 0
     }
 
     /// Calls `f(j)` once for every indexed obstacle `j` whose bounding box is within `radius`
-    /// of `p` (closed: a box at exactly `radius` is reported). The order is unspecified.
+    /// of `p` (closed: a box at exactly `radius` is reported), the unbounded ones included. The
+    /// order is unspecified.
     pub fn for_each_within(&self, p: Vec3, radius: Real, mut f: impl FnMut(usize)) {
+        let r_sq = radius * radius;
+        for (b, j) in &self.unbounded {
+            if dist_sq(b, p) <= r_sq {
+                f(*j as usize);
+            }
+        }
         if self.nodes.is_empty() {
             return;
         }
-        let r_sq = radius * radius;
         let mut stack = [0u32; 64];
         let mut top = 1;
         while top > 0 {
@@ -107,10 +124,13 @@ impl ObstacleIndex {
     /// Bytes held by the index.
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
-        self.nodes.capacity() * size_of::<Node>() + self.items.capacity() * size_of::<(Aabb, u32)>()
+        self.nodes.capacity() * size_of::<Node>()
+            + (self.items.capacity() + self.unbounded.capacity()) * size_of::<(Aabb, u32)>()
     }
 }
 
+/// Squared distance from `p` to the box; zero inside, and along an axis on which the box is
+/// infinite on both sides (never NaN for a finite `p`).
 fn dist_sq(b: &Aabb, p: Vec3) -> Real {
     (b.min - p).max(p - b.max).max(Vec3::ZERO).length_squared()
 }
@@ -151,7 +171,7 @@ fn build(nodes: &mut Vec<Node>, items: &mut [(Aabb, u32)], offset: usize) -> usi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{Shape, Sphere};
+    use crate::geometry::{Plane, Shape, Sphere};
     use proptest::prelude::*;
 
     proptest! {
@@ -163,11 +183,25 @@ mod tests {
             ),
             queries in proptest::collection::vec((-60.0..60.0f64, -60.0..60.0f64, -60.0..60.0f64), 1..20),
             r in 0.0..8.0f64,
+            planes in proptest::collection::vec(
+                (0usize..200, prop_oneof![Just(0usize), Just(1), Just(2)], -60.0..60.0f64, any::<bool>()),
+                0..7,
+            ),
         ) {
-            let shapes: Vec<Shape> = spheres
+            let mut shapes: Vec<Shape> = spheres
                 .iter()
                 .map(|&((x, y, z), radius)| Shape::Sphere(Sphere { center: Vec3::new(x, y, z), radius }))
                 .collect();
+            // World surfaces anywhere in the list: axis-aligned ones (a half-infinite box) and a
+            // tilted one (an infinite box).
+            for &(at, axis, offset, flip) in &planes {
+                let mut normal = Vec3::ZERO;
+                normal[axis] = if flip { -1.0 } else { 1.0 };
+                if axis == 2 && flip {
+                    normal = Vec3::new(0.3, -0.4, 1.0).normalize();
+                }
+                shapes.insert(at.min(shapes.len()), Shape::Plane(Plane { normal, offset }));
+            }
             let index = ObstacleIndex::new(shapes.iter().enumerate().map(|(j, s)| (j, s.aabb())));
             prop_assert_eq!(index.len(), shapes.len());
             for &(x, y, z) in &queries {
@@ -176,9 +210,34 @@ mod tests {
                 index.for_each_within(p, r, |j| found.push(j));
                 found.sort_unstable();
                 let expected: Vec<usize> = (0..shapes.len()).filter(|&j| dist_sq(&shapes[j].aabb(), p) <= r * r).collect();
-                prop_assert_eq!(found, expected);
+                prop_assert_eq!(&found, &expected);
+                // What matters to the callers: every shape whose surface is within r is found.
+                for (j, shape) in shapes.iter().enumerate() {
+                    if shape.distance(p).distance <= r {
+                        prop_assert!(found.contains(&j), "shape {j} at {} not found", shape.distance(p).distance);
+                    }
+                }
             }
         }
+    }
+
+    #[test]
+    fn planes_are_found_near_their_surface_and_not_far_from_it() {
+        let floor = Shape::Plane(Plane::floor(0.0));
+        let tilted = Shape::Plane(Plane { normal: Vec3::new(1.0, 0.0, 1.0).normalize(), offset: 0.0 });
+        let ball = Shape::Sphere(Sphere { center: Vec3::new(0.0, 0.0, 50.0), radius: 1.0 });
+        let index = ObstacleIndex::new([floor, tilted, ball].iter().enumerate().map(|(j, s)| (j, s.aabb())));
+        let near = |p: Vec3, r: Real| {
+            let mut v = Vec::new();
+            index.for_each_within(p, r, |j| v.push(j));
+            v.sort_unstable();
+            v
+        };
+        // 3 above the floor: within a radius of 3, not within 2.9. The tilted plane's box is the
+        // whole space, so it is always a candidate (its exact distance decides).
+        assert_eq!(near(Vec3::new(7.0, -4.0, 3.0), 3.0), vec![0, 1]);
+        assert_eq!(near(Vec3::new(7.0, -4.0, 3.0), 2.9), vec![1]);
+        assert_eq!(near(Vec3::new(0.0, 0.0, 48.5), 1.0), vec![1, 2]);
     }
 
     #[test]
