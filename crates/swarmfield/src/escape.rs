@@ -25,6 +25,16 @@
 //! drawn from the drone's own random stream. The push is added to the APF force until the drone
 //! is `rho_a` from `P_local`, or for at most `escape_max_steps` steps, so an escape always ends.
 //! After an escape the window is cleared, so a new one needs a full window of evidence.
+//!
+//! **Surfaces.** A push into a world surface (a floor, ceiling or wall within the influence
+//! distance, [`crate::geometry::Plane`]) would drive the drone into what it must keep clear of,
+//! so when an escape starts its direction `n` is turned along every such surface it points into
+//! ([`turn_along_surfaces`]): with the surface's normal `m` taken orthogonal to the goal
+//! direction `g`, `m' = (m - (m . g) g) / |m - (m . g) g|`, the inward part `(n . m') m'` is
+//! removed and the rest renormalised, so `n` stays a unit vector orthogonal to `g` that no longer
+//! points into the surface (for a goal level with a floor, `m' = m`: the vertical part of the push
+//! is dropped). When nothing is left (`n = -m'`), `n` becomes `g x m / |g x m|`, orthogonal to both.
+//! The random draw is the same, so a scene without surfaces escapes exactly as before.
 
 use crate::math::{Real, Vec3, unit_or};
 use crate::params::{EscapeParams, StallParams};
@@ -74,7 +84,9 @@ impl EscapeMemory {
 
     /// Feeds the current position; returns the escape push `F_add` to add to the APF force,
     /// and whether a new escape started at this step. `free_step` is the distance the attraction
-    /// alone would move the drone in one step (see the module docs).
+    /// alone would move the drone in one step (see the module docs); `surfaces` are the outward
+    /// normals of the world surfaces within the influence distance, read only when an escape
+    /// starts (its direction is turned along them, [`turn_along_surfaces`]).
     pub fn update(
         &mut self,
         position: Vec3,
@@ -82,6 +94,7 @@ impl EscapeMemory {
         free_step: Real,
         stall: &StallParams,
         escape: &EscapeParams,
+        surfaces: impl IntoIterator<Item = Vec3>,
     ) -> (Vec3, bool) {
         let rho_g = position.distance(goal);
         if let Some(active) = &mut self.active {
@@ -118,7 +131,7 @@ impl EscapeMemory {
             return (Vec3::ZERO, false);
         }
         let to_goal = unit_or(goal - position, Vec3::X);
-        let direction = self.rng.orthogonal_unit(to_goal);
+        let direction = turn_along_surfaces(self.rng.orthogonal_unit(to_goal), to_goal, surfaces);
         self.active = Some(ActiveEscape { origin: position, direction, steps: 0 });
         self.escapes += 1;
         (direction * escape.gain, true)
@@ -140,6 +153,46 @@ impl EscapeMemory {
     }
 }
 
+/// The escape direction `direction` (a unit vector orthogonal to the unit goal direction
+/// `to_goal`) turned along every surface of outward unit normal in `normals` that it points into
+/// (see the module docs); unchanged when it points into none.
+///
+/// ```
+/// use swarmfield::escape::turn_along_surfaces;
+/// use swarmfield::math::Vec3;
+/// // Flying along +x over a floor (normal +z), a push down and to the left keeps only its left.
+/// let n = turn_along_surfaces(Vec3::new(0.0, 0.6, -0.8), Vec3::X, [Vec3::Z]);
+/// assert!((n - Vec3::Y).length() < 1e-12);
+/// // A push that does not point into the floor is kept as it is.
+/// assert_eq!(turn_along_surfaces(Vec3::new(0.0, 0.6, 0.8), Vec3::X, [Vec3::Z]), Vec3::new(0.0, 0.6, 0.8));
+/// ```
+#[must_use]
+pub fn turn_along_surfaces(direction: Vec3, to_goal: Vec3, normals: impl IntoIterator<Item = Vec3>) -> Vec3 {
+    let mut n = direction;
+    for m in normals {
+        // The surface's normal within the plane orthogonal to the goal direction: removing it
+        // keeps the push orthogonal to the goal. A surface square to the goal direction has none
+        // (the push, orthogonal to the goal, cannot point into it).
+        let across = m - m.dot(to_goal) * to_goal;
+        let len = across.length();
+        if len <= 1e-12 {
+            continue;
+        }
+        let across = across / len;
+        let inward = n.dot(across);
+        if inward >= 0.0 {
+            continue;
+        }
+        let along = n - inward * across;
+        n = if along.length() > 1e-9 {
+            along.normalize()
+        } else {
+            unit_or(to_goal.cross(m), across.any_orthonormal_vector())
+        };
+    }
+    n
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,6 +204,58 @@ mod tests {
     }
 
     #[test]
+    fn an_escape_over_a_floor_is_turned_along_it_and_is_otherwise_the_same_draw() {
+        let (stall, escape) = params();
+        let goal = Vec3::new(20.0, 0.0, 1.5);
+        // The same seeds with and without the floor: each first escape's draw is the same, and
+        // only those pointing down are turned.
+        let mut turned = 0;
+        for seed in 0..40 {
+            let first = |surfaces: &[Vec3]| {
+                let mut m = EscapeMemory::new(seed, 0);
+                (0..500).find_map(|_| {
+                    let (push, new) =
+                        m.update(Vec3::new(0.0, 0.0, 1.5), goal, 0.1, &stall, &escape, surfaces.iter().copied());
+                    new.then_some(push / escape.gain)
+                })
+            };
+            let (free, floored) = (first(&[]).unwrap(), first(&[Vec3::Z]).unwrap());
+            assert!((floored.length() - 1.0).abs() < 1e-12 && floored.dot(Vec3::X).abs() < 1e-12);
+            assert!(floored.z >= 0.0, "seed {seed}: pushes into the floor: {floored}");
+            if free.z >= 0.0 {
+                assert_eq!(free, floored, "seed {seed}: a push away from the floor is kept");
+            } else {
+                turned += 1;
+                assert!(floored.z.abs() < 1e-12 && floored.y * free.y > 0.0, "seed {seed}: {free} -> {floored}");
+            }
+        }
+        assert!(turned > 5, "only {turned} of 40 draws pointed down");
+    }
+
+    #[test]
+    fn the_turn_keeps_the_push_orthogonal_to_the_goal_between_floor_and_ceiling() {
+        // A goal below and ahead, a floor and a ceiling: the turned push is a unit vector
+        // orthogonal to the goal direction that points into neither.
+        let to_goal = Vec3::new(1.0, 0.0, -0.5).normalize();
+        let mut rng = DroneRng::new(3, 0);
+        for _ in 0..200 {
+            let n = turn_along_surfaces(rng.orthogonal_unit(to_goal), to_goal, [Vec3::Z, -Vec3::Z]);
+            assert!((n.length() - 1.0).abs() < 1e-12 && n.dot(to_goal).abs() < 1e-12, "{n}");
+            // Orthogonal to the goal and into neither surface (within the plane orthogonal to
+            // the goal direction): the horizontal direction across the goal, either way.
+            assert!(n.x.abs() < 1e-9 && n.z.abs() < 1e-9, "{n}");
+        }
+    }
+
+    #[test]
+    fn a_push_straight_into_a_surface_becomes_one_along_it() {
+        let n = turn_along_surfaces(-Vec3::Z, Vec3::X, [Vec3::Z]);
+        assert!((n.length() - 1.0).abs() < 1e-12 && n.dot(Vec3::X).abs() < 1e-12 && n.z.abs() < 1e-12, "{n}");
+        // A wall square to the goal direction cannot be pointed into: nothing changes.
+        assert_eq!(turn_along_surfaces(Vec3::Y, Vec3::X, [-Vec3::X]), Vec3::Y);
+    }
+
+    #[test]
     fn a_drone_that_never_moves_escapes_and_every_escape_ends() {
         let (stall, escape) = params();
         let mut m = EscapeMemory::new(1, 0);
@@ -158,7 +263,7 @@ mod tests {
         let mut pushes = 0;
         let mut started = 0;
         for _ in 0..1000 {
-            let (push, new) = m.update(Vec3::ZERO, goal, 0.1, &stall, &escape);
+            let (push, new) = m.update(Vec3::ZERO, goal, 0.1, &stall, &escape, []);
             started += usize::from(new);
             if push != Vec3::ZERO {
                 pushes += 1;
@@ -177,7 +282,7 @@ mod tests {
         let mut m = EscapeMemory::new(1, 0);
         let goal = Vec3::new(0.5, 0.0, 0.0);
         for _ in 0..500 {
-            let (push, new) = m.update(Vec3::ZERO, goal, 0.1, &stall, &escape);
+            let (push, new) = m.update(Vec3::ZERO, goal, 0.1, &stall, &escape, []);
             assert!(!new && push == Vec3::ZERO);
         }
     }
@@ -190,7 +295,7 @@ mod tests {
         for k in 0..2000 {
             // Slow but steady: a tenth of the free step, all of it toward the goal.
             let p = Vec3::new(f64::from(k) * 0.01, 0.0, 0.0);
-            let (_, new) = m.update(p, goal, 0.1, &stall, &escape);
+            let (_, new) = m.update(p, goal, 0.1, &stall, &escape, []);
             assert!(!new, "fired at step {k}");
         }
     }
@@ -202,7 +307,7 @@ mod tests {
         let goal = Vec3::new(100.0, 0.0, 0.0);
         let fired = (0..200).any(|k| {
             let p = Vec3::new(if k % 2 == 0 { 0.05 } else { -0.05 }, 0.0, 0.0);
-            m.update(p, goal, 0.1, &stall, &escape).1
+            m.update(p, goal, 0.1, &stall, &escape, []).1
         });
         assert!(fired);
     }

@@ -14,7 +14,7 @@ use proptest::test_runner::TestRunner;
 use std::cell::Cell;
 use swarmfield::geometry::{Shape, Sphere};
 use swarmfield::math::Vec3;
-use swarmfield::scenario::{Drone, Format, Obstacle};
+use swarmfield::scenario::{Drone, Format, Obstacle, World};
 use swarmfield::{Method, PlannerParams, Scenario};
 
 fn sphere(center: Vec3, radius: f64) -> Obstacle {
@@ -31,6 +31,7 @@ fn scenario(obstacles: Vec<Obstacle>, drones: Vec<Drone>, max_steps: usize) -> S
         seed: 7,
         params: PlannerParams { max_steps, ..PlannerParams::default() },
         obstacles,
+        world: World::default(),
         drones,
         formation: None,
     }
@@ -206,6 +207,7 @@ fn any_scenario() -> impl Strategy<Value = Scenario> {
             seed,
             params,
             obstacles: obstacles.into_iter().map(|(c, r)| sphere(c, r)).collect(),
+            world: World::default(),
             drones: drones.into_iter().enumerate().map(|(i, (s, g))| drone(i, s, g)).collect(),
             formation: None,
         }

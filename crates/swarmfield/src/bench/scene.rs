@@ -132,6 +132,7 @@ impl SyntheticSwarm {
             seed: self.seed,
             params,
             obstacles,
+            world: crate::scenario::World::default(),
             drones,
             formation: None,
         })

@@ -51,11 +51,16 @@ pub(super) fn check_obstacles(obstacles: &[Obstacle]) -> Result<()> {
             Shape::Plane(_) => None,
             shape => {
                 let b = shape.aabb();
-                (!(b.min.is_finite() && b.max.is_finite())).then_some(("non-finite", "placement and size must be finite"))
+                (!(b.min.is_finite() && b.max.is_finite()))
+                    .then_some(("non-finite", "placement and size must be finite"))
             }
         };
         if let Some((value, rule)) = problem {
-            return Err(Error::InvalidParameter { field: format!("obstacles[{j}]"), value: value.into(), rule: rule.into() });
+            return Err(Error::InvalidParameter {
+                field: format!("obstacles[{j}]"),
+                value: value.into(),
+                rule: rule.into(),
+            });
         }
     }
     Ok(())

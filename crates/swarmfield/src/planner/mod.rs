@@ -133,7 +133,7 @@ impl Planner {
     pub fn with_index(scenario: &Scenario, index: IndexKind) -> Self {
         Self::build(Parts {
             goals: scenario.drones.iter().map(|d| d.goal).collect(),
-            obstacles: scenario.obstacles.clone(),
+            obstacles: scenario.obstacles_and_surfaces(),
             params: scenario.params,
             seed: scenario.seed,
             formation: scenario.formation.clone(),

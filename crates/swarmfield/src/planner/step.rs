@@ -3,7 +3,8 @@
 //! 1. **sources**: the obstacles, then the drones, whose clearance is within `rho0`, each in
 //!    index order ([`StepContext::gather_sources`]);
 //! 2. **field**: the APF force of those sources, plus the moving obstacles' repulsion;
-//! 3. **escape**: the stall detector's sideways push (`escape` and `full`);
+//! 3. **escape**: the stall detector's sideways push (`escape` and `full`), turned along the
+//!    world surfaces among the sources;
 //! 4. **kinematics**: the force read as a desired velocity under the speed, acceleration and
 //!    arrival limits ([`crate::kinematics`]): the drone's velocity command.
 //!
@@ -149,8 +150,13 @@ impl StepContext<'_> {
             let k = self.kinematics;
             let free_speed =
                 k.max_speed.min(self.field.attractive_gain * rho_g).min((2.0 * k.max_accel * rho_g).sqrt());
+            // The world surfaces within rho0 (plane sources), which the escape is turned along.
+            let surfaces = scratch[..obstacle_sources]
+                .iter()
+                .filter(|&&(j, _)| self.obstacles[j as usize].shape.is_unbounded())
+                .map(|&(_, s)| s.normal);
             let (push, started) =
-                memory.escape.update(p, goal, free_speed * k.dt, &self.params.stall, &self.params.escape);
+                memory.escape.update(p, goal, free_speed * k.dt, &self.params.stall, &self.params.escape, surfaces);
             force += push;
             memory.escape_started = started;
         }

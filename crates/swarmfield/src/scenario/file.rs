@@ -6,7 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A scenario file: `name`, `seed`, `[planner]`, `[[obstacles]]`, `[[drones]]`, `[formation]`.
+/// A scenario file: `name`, `seed`, `[planner]`, `[world]`, `[[obstacles]]`, `[[drones]]`,
+/// `[formation]`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
@@ -19,6 +20,9 @@ pub struct ScenarioFile {
     /// Planner parameters; every key optional.
     #[serde(default)]
     pub planner: PlannerFile,
+    /// The world's surfaces (floor, ceiling, geofence); absent: unbounded space.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<WorldFile>,
     /// Obstacles.
     #[serde(default)]
     pub obstacles: Vec<ObstacleFile>,
@@ -58,6 +62,43 @@ pub struct FormationFile {
     /// Leader speed along the route (world units / s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed: Option<f64>,
+}
+
+/// The `[world]` table (see the README's world reference): every key optional.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldFile {
+    /// Floor height `z` (world units; free space is above it), or `"none"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floor: Option<HeightOrNone>,
+    /// Ceiling height `z` (free space is below it), or `"none"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ceiling: Option<HeightOrNone>,
+    /// The geofence box `{ min = [x, y, z], max = [x, y, z] }`: free space is inside it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<BoundsFile>,
+}
+
+/// `world.bounds`: the corners of the geofence box.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundsFile {
+    /// Lower corner `[x, y, z]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 3]>,
+    /// Upper corner `[x, y, z]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 3]>,
+}
+
+/// Either a height or the string `"none"`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum HeightOrNone {
+    /// A height `z` in world units.
+    Height(f64),
+    /// A keyword; only `"none"` is valid.
+    Keyword(String),
 }
 
 /// Either a distance or the string `"off"`.

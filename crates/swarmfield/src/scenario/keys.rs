@@ -11,7 +11,7 @@
 //! semantic checks of [`super::validate`] still run on everything else and `validate` reports
 //! every problem in one go.
 
-use super::file::{DroneFile, FormationFile, ObstacleFile, PlannerFile, ScenarioFile};
+use super::file::{BoundsFile, DroneFile, FormationFile, ObstacleFile, PlannerFile, ScenarioFile, WorldFile};
 use super::validate::{MAX_DRONES, MAX_OBSTACLES};
 use crate::error::Problem;
 use serde::de::{self, DeserializeOwned, Visitor};
@@ -79,6 +79,13 @@ pub(super) fn root<N: Node>() -> Schema<N> {
     schema::<ScenarioFile, N>(|key| match key {
         "planner" => Some((Child::Table, schema::<PlannerFile, N>(leaves))),
         "formation" => Some((Child::Table, schema::<FormationFile, N>(leaves))),
+        "world" => Some((
+            Child::Table,
+            schema::<WorldFile, N>(|key| match key {
+                "bounds" => Some((Child::Table, schema::<BoundsFile, N>(leaves))),
+                _ => None,
+            }),
+        )),
         "obstacles" => Some((Child::Array { max: MAX_OBSTACLES }, schema::<ObstacleFile, N>(leaves))),
         "drones" => Some((Child::Array { max: MAX_DRONES }, schema::<DroneFile, N>(leaves))),
         _ => None,

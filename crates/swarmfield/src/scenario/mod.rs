@@ -12,15 +12,20 @@ mod overrides;
 mod shapes;
 mod tree;
 mod validate;
+mod world;
 
 pub use crate::obstacle::{Motion, Obstacle, Waypoint};
-pub use file::{DistanceOrOff, DroneFile, FormationFile, ObstacleFile, PlannerFile, ScenarioFile};
+pub use file::{
+    BoundsFile, DistanceOrOff, DroneFile, FormationFile, HeightOrNone, ObstacleFile, PlannerFile, ScenarioFile,
+    WorldFile,
+};
 pub use load::{Format, MAX_FILE_BYTES};
 pub use overrides::Override;
 pub use validate::{
     MAX_DRONES, MAX_MAGNITUDE, MAX_OBSTACLES, MAX_RECORDED_SAMPLES, MAX_STEPS, MIN_INFLUENCE_DISTANCE,
     check_record_budget,
 };
+pub use world::World;
 
 use crate::error::Result;
 use crate::formation::Formation;
@@ -49,8 +54,10 @@ pub struct Scenario {
     pub seed: u64,
     /// Planner parameters.
     pub params: PlannerParams,
-    /// Obstacles.
+    /// Obstacles, as the file gives them (the world's surfaces are in `world`).
     pub obstacles: Vec<Obstacle>,
+    /// The world's surfaces (`[world]`); unbounded when the file has none.
+    pub world: World,
     /// Drones.
     pub drones: Vec<Drone>,
     /// The formation, when the file has a `[formation]` table.
@@ -134,6 +141,24 @@ impl Scenario {
     /// [`crate::Error::Invalid`] listing every problem.
     pub fn from_file_with(file: &ScenarioFile, source_name: &str, overrides: &[Override]) -> Result<Self> {
         load::from_file(file, source_name, overrides)
+    }
+
+    /// What the planner flies among: the scenario's obstacles, in order, followed by the
+    /// world's surfaces as static [`crate::geometry::Shape::Plane`] obstacles
+    /// ([`World::obstacles`]). Without `[world]` this is `obstacles` itself.
+    ///
+    /// ```
+    /// use swarmfield::{Scenario, scenario::Format};
+    /// let text = "[world]\nfloor = 0.0\nceiling = 4.0\n[[obstacles]]\ncenter = [5.0, 0.0, 2.0]\nradius = 1.0\n\
+    ///             [[drones]]\nstart = [0.0, 0.0, 1.5]\ngoal = [9.0, 0.0, 1.5]\n";
+    /// let s = Scenario::from_str_as(text, Format::Toml, "hall.toml").unwrap();
+    /// assert_eq!((s.obstacles.len(), s.obstacles_and_surfaces().len()), (1, 3));
+    /// ```
+    #[must_use]
+    pub fn obstacles_and_surfaces(&self) -> Vec<Obstacle> {
+        let mut all = self.obstacles.clone();
+        all.extend(self.world.obstacles());
+        all
     }
 
     /// The scenario as a file structure with every key written out (for saving a resolved

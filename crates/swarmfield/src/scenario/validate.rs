@@ -164,6 +164,7 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
     // the right `obstacles[j]` even when an earlier entry was invalid and left out.
     let numbered: Vec<(usize, Obstacle)> =
         file.obstacles.iter().enumerate().filter_map(|(j, o)| obstacle(&mut c, j, o).map(|o| (j, o))).collect();
+    let world = super::world::resolve(&mut c, file.world.as_ref());
     let has_formation = file.formation.is_some();
     let mut drones: Vec<Option<Drone>> =
         file.drones.iter().enumerate().map(|(i, d)| drone(&mut c, i, d, has_formation)).collect();
@@ -175,6 +176,9 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
         drones.iter().enumerate().filter_map(|(i, d)| d.as_ref().map(|d| (i, d))).collect();
     check_clear_of_obstacles(&mut c, &complete, &numbered, params.safety_radius);
     super::shapes::check_goals_clear_of_resting(&mut c, &complete, &numbered, params.safety_radius);
+    if let Some(w) = &world {
+        super::world::check_inside(&mut c, w, &complete, formation.as_ref(), params.safety_radius);
+    }
     check_separation(&mut c, &complete, params.safety_radius, "start", |d| d.start);
     check_separation(&mut c, &complete, params.safety_radius, "goal", |d| d.goal);
 
@@ -190,6 +194,7 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
             seed: file.seed.unwrap_or(0),
             params,
             obstacles: numbered.into_iter().map(|(_, o)| o).collect(),
+            world: world.unwrap_or_default(),
             drones: drones.into_iter().flatten().collect(),
             formation,
         })
@@ -513,6 +518,7 @@ pub(super) fn to_file(s: &Scenario) -> ScenarioFile {
             escape_max_steps: Some(p.escape.max_steps as u64),
             shortcut_buffer: Some(p.shortcut_buffer),
         },
+        world: super::world::to_file(&s.world),
         obstacles: s.obstacles.iter().map(super::shapes::to_file).collect(),
         drones: s
             .drones

@@ -61,10 +61,8 @@ impl ObstacleIndex {
     /// Indexes the given `(obstacle index, bounding box)` pairs.
     #[must_use]
     pub fn new(boxes: impl IntoIterator<Item = (usize, Aabb)>) -> Self {
-        let (mut items, unbounded): (Vec<(Aabb, u32)>, Vec<(Aabb, u32)>) = boxes
-            .into_iter()
-            .map(|(j, b)| (b, j as u32))
-            .partition(|(b, _)| b.min.is_finite() && b.max.is_finite());
+        let (mut items, unbounded): (Vec<(Aabb, u32)>, Vec<(Aabb, u32)>) =
+            boxes.into_iter().map(|(j, b)| (b, j as u32)).partition(|(b, _)| b.min.is_finite() && b.max.is_finite());
         let mut nodes = Vec::with_capacity(2 * items.len().div_ceil(LEAF_SIZE));
         if !items.is_empty() {
             build(&mut nodes, &mut items, 0);
