@@ -177,6 +177,10 @@ pub struct ExportArgs {
     /// Sampling rate of the csv format (Hz).
     #[arg(long, default_value_t = 20.0)]
     pub rate: f64,
+    /// qgc-plan: export a scene without a floor whose flight goes below z = 0 (below the
+    /// plans' home); without it such a scene is refused.
+    #[arg(long)]
+    pub allow_below_home: bool,
     /// Replace an existing output.
     #[arg(long)]
     pub force: bool,

@@ -1,5 +1,6 @@
 //! The `swarmfield` command-line tool: a thin layer over the `swarmfield` library.
 
+mod below_home;
 mod cli;
 mod commands;
 mod exit;

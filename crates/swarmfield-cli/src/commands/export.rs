@@ -6,7 +6,9 @@
 //! - `qgc-plan`: one QGroundControl `.plan` mission per drone (default folder
 //!   `RESULT_DIR/qgc-plan/`), local east-north-up coordinates (x east, y north, z up, metres)
 //!   converted to WGS84 around `--origin LAT,LON,ALT` with `map_3d` (ellipsoidal ENU to ECEF
-//!   to geodetic, not a flat-earth approximation);
+//!   to geodetic, not a flat-earth approximation); each home is on the scene's floor under the
+//!   drone's start (`z = 0` without a floor, and then a flight below `z = 0` is refused unless
+//!   `--allow-below-home` is given: see [`crate::below_home`]);
 //! - `waypoints-csv`: one `x,y,z` file without header per drone (default folder
 //!   `RESULT_DIR/waypoints-csv/`), the input of uav_trajectories' `generate_trajectory`;
 //! - `json`: the whole result in one object with a `version` (default `RESULT_DIR/result.json`).
@@ -20,6 +22,7 @@
 //! (mm/s), latitude and longitude in degrees with 9 decimals (about 0.1 mm). The `json` format
 //! copies the result folder's values at full precision (its timed pieces are exact).
 
+use crate::below_home;
 use crate::cli::ExportArgs;
 use crate::exit::{self, Failure};
 use anyhow::{Context, Result, anyhow, bail};
@@ -208,7 +211,20 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
             args.rate
         )));
     }
+    if args.allow_below_home && format != Format::QgcPlan {
+        return Err(Failure::input(anyhow!("--allow-below-home applies only to --format qgc-plan")));
+    }
     let result = ResultDir::load(&args.result_dir)?;
+    if format == Format::QgcPlan && !args.allow_below_home {
+        let lowest = result.timed.iter().map(|d| d.trajectory.bounds().0.z);
+        if let Some(&(id, z)) = below_home::below_home(&result.scenario, lowest).first() {
+            return Err(Failure::input(anyhow!(
+                "{}; the scene has no floor, so its altitudes relative to a home at z = 0 would go below home: \
+                 declare the ground with [world] floor = ... in the scenario, or pass --allow-below-home",
+                below_home::describe(id, z)
+            )));
+        }
+    }
     if format == Format::Csv {
         let rows = (result.duration_s() * args.rate + 2.0) * result.timed.len() as f64;
         if rows > MAX_CSV_ROWS {
@@ -316,15 +332,16 @@ fn waypoints_csv(r: &ResultDir, i: usize) -> String {
     csv
 }
 
-/// The QGroundControl plan of drone `i`: home on the ground (`z = 0`) under its start, one
-/// waypoint per via-point, altitudes relative to home. The first waypoint holds for the
+/// The QGroundControl plan of drone `i`: home on the ground under its start (the scene's floor,
+/// or `z = 0` without one), one waypoint per via-point, altitudes relative to home. The first waypoint holds for the
 /// drone's start delay; the acceptance radius is the shortcut buffer, the clearance the
 /// shortcut kept beyond the safety radius; yaw is left to the autopilot (NaN, written `null`
 /// as QGroundControl does).
 fn qgc_plan(r: &ResultDir, i: usize, origin: Origin) -> String {
     let params = &r.scenario.params;
     let t = &r.timed[i].trajectory;
-    let home = origin.to_geodetic(Vec3::new(t.start.x, t.start.y, 0.0));
+    let ground = r.scenario.world.effective_floor().unwrap_or(0.0);
+    let home = origin.to_geodetic(Vec3::new(t.start.x, t.start.y, ground));
     let (deg, m) = (DEGREE_DECIMALS as i32, METRE_DECIMALS as i32);
     let items: Vec<Value> = t
         .via_points()

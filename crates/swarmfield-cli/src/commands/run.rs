@@ -1,6 +1,7 @@
 //! `swarmfield run SCENARIO`: plan one scenario.
 
 use super::{check_figures, load_scenario, write_figures};
+use crate::below_home::{self, LowestZ};
 use crate::cli::RunArgs;
 use crate::exit::{self, Failure};
 use crate::progress::RunProgress;
@@ -26,8 +27,9 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
             .map_err(Failure::input)?;
     }
     let options = SimOptions { record, index: args.index.into() };
-    let mut observers = (RunProgress::new(!args.json), crate::test_hook::PauseAfterStep);
+    let mut observers = ((RunProgress::new(!args.json), crate::test_hook::PauseAfterStep), LowestZ::default());
     let outcome = super::with_threads(threads, || Simulation::new(&scenario, options).run_with(&mut observers))?;
+    below_home::warn(&scenario, &observers.1);
     if let Some(dir) = &args.out {
         let kept = super::export::exports_in(dir);
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;
