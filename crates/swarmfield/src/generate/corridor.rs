@@ -6,7 +6,11 @@
 //! within `g` of the gap centre, `g = r + MARGIN + m` with the margin `m` uniform in `[0.3, 1)`:
 //! a drone fits through with margin `m` at least. `K` drones (default 2) start near the axis on
 //! `x = 0` and end near it on `x = L` (`y, z` uniform in `[-0.2 L, 0.2 L)`). `--obstacles M`
-//! (default 0) adds `M` random spheres on either side of the wall.
+//! (default 0) adds `M` random spheres on either side of the wall. The wall stands on the
+//! ground: the scene is built about `z = 0` as above, then lifted by
+//! `h = max(ceil(0.4 L / 1.2 R) 1.2 R, 0.2 L + r + MARGIN)`, so its lowest row of spheres is
+//! centred on the floor `z = 0` (no drone passes under it) and every start and goal is at least
+//! `r + MARGIN` above the floor.
 
 use super::{GenOptions, Resolved, Scene, SceneRng};
 use crate::error::Result;
@@ -16,6 +20,8 @@ pub(super) fn generate(rng: &mut SceneRng, options: &GenOptions) -> Result<Scene
     let o = options.resolve(Resolved { drones: 2, obstacles: 0, size: 20.0, radius_min: 1.0, radius_max: 1.5 })?;
     let l = o.size;
     let mut scene = Scene::new();
+    // Built about z = 0, then lifted onto the ground.
+    let ground = scene.floor.take();
     let spread = 0.2 * l;
     for _ in 0..o.drones {
         scene.place_drone("corridor drone", || {
@@ -45,5 +51,8 @@ pub(super) fn generate(rng: &mut SceneRng, options: &GenOptions) -> Result<Scene
             (center, rng.range(o.radius_min, o.radius_max))
         })?;
     }
+    let lift = (cells as f64 * pitch).max(spread + scene.safety_radius + super::MARGIN);
+    scene.lift(lift);
+    scene.floor = ground;
     Ok(scene)
 }

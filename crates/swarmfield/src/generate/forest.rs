@@ -1,7 +1,8 @@
 //! `forest`: `K` drones (default 8) cross a cube of side `L` (default 30) filled with `M`
 //! random spheres (default 30, radii in `[1, 2.5]`). Starts are uniform on the face `x = 0`,
-//! goals uniform on the face `x = L` (each `y, z` in `[0, L)`); sphere centres are uniform in
-//! `x` in `[0.15 L, 0.85 L)` and `y, z` in `[0, L)`. Spheres may overlap one another.
+//! goals uniform on the face `x = L` (each `y, z` in `[0, L)`, redrawn below `r + MARGIN` above
+//! the ground `z = 0`, the cube's bottom face); sphere centres are uniform in `x` in
+//! `[0.15 L, 0.85 L)` and `y, z` in `[0, L)`. Spheres may overlap one another and the ground.
 
 use super::{GenOptions, Resolved, Scene, SceneRng};
 use crate::error::Result;

@@ -15,8 +15,10 @@
 //!
 //! **Placement rules** (all distances in world units, clearances measured to sphere surfaces):
 //! every start and goal keeps a clearance of at least `r + MARGIN` from every obstacle surface
-//! and a centre distance of at least `2 r + MARGIN` from every other start (respectively goal),
-//! where `r` is the safety radius (0.5, the planner default) and [`MARGIN`] = 0.1. Random
+//! and from the ground, and a centre distance of at least `2 r + MARGIN` from every other start
+//! (respectively goal), where `r` is the safety radius (0.5, the planner default) and
+//! [`MARGIN`] = 0.1. Every family stands on the ground: its scenes declare `[world]`
+//! `floor = 0.0` ([`GROUND`]); spheres may reach below it (a building stands on the ground). Random
 //! placements are drawn by rejection sampling with at most [`MAX_TRIES`] tries each; a scene
 //! that cannot be built (too many drones or obstacles for the volume) is an
 //! [`Error::GenerationFailed`] naming what could not be placed.
@@ -26,9 +28,9 @@
 //! | `paper` | 5 drones from a line to a V formation through a handful of spheres; two goals within rho0 of a sphere |
 //! | `gnron` | parallel lanes; every goal has spheres whose surface is between `r + MARGIN` and rho0 from it |
 //! | `trap` | a sphere on each line of sight: exactly centred on it (one scene in three) or offset by less than half its radius |
-//! | `forest` | K drones cross a cube of side L filled with M random spheres |
-//! | `swap` | K drones on a circle (or sphere) of diameter L fly to the antipodal points |
-//! | `corridor` | a closed wall of overlapping spheres with one round gap a drone fits through with margin |
+//! | `forest` | K drones cross a cube of side L (on the ground) filled with M random spheres |
+//! | `swap` | K drones on a circle (or sphere, lifted to clear the ground) of diameter L fly to the antipodal points |
+//! | `corridor` | a closed wall of overlapping spheres, standing on the ground, with one round gap a drone fits through with margin |
 
 mod corridor;
 mod forest;
@@ -41,7 +43,7 @@ use crate::error::{Error, Result};
 use crate::math::{Real, Vec3};
 use crate::params::PlannerParams;
 use crate::rng::DroneRng;
-use crate::scenario::{DistanceOrOff, DroneFile, ObstacleFile, PlannerFile, ScenarioFile};
+use crate::scenario::{DistanceOrOff, DroneFile, HeightOrNone, ObstacleFile, PlannerFile, ScenarioFile, WorldFile};
 
 /// Extra clearance (world units) every generated start and goal keeps beyond the validator's
 /// minimum, so that rounding never puts a drone on the boundary of a safety ball.
@@ -50,6 +52,8 @@ pub const MARGIN: Real = 0.1;
 pub const MAX_TRIES: usize = 10_000;
 /// At most this many drones or obstacles in one generated scene.
 pub const MAX_COUNT: usize = 100_000;
+/// Height of the ground every family stands on: the scenes' `[world]` floor.
+pub const GROUND: Real = 0.0;
 
 /// The named scene families.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -243,6 +247,8 @@ impl SceneRng {
 struct Scene {
     name: String,
     safety_radius: Real,
+    /// The floor height (`[world]` floor), if the scene has a ground.
+    floor: Option<Real>,
     spheres: Vec<(Vec3, Real)>,
     starts: Vec<Vec3>,
     goals: Vec<Vec3>,
@@ -250,7 +256,7 @@ struct Scene {
 
 impl Scene {
     fn new() -> Self {
-        Self { safety_radius: PlannerParams::default().safety_radius, ..Self::default() }
+        Self { safety_radius: PlannerParams::default().safety_radius, floor: Some(GROUND), ..Self::default() }
     }
 
     /// Smallest clearance (surface distance) from `p` to the spheres placed so far.
@@ -258,11 +264,14 @@ impl Scene {
         self.spheres.iter().map(|&(c, r)| p.distance(c) - r).fold(Real::INFINITY, Real::min)
     }
 
-    /// Whether a drone may start or end at `p` among the spheres and the points `others`.
+    /// Whether a drone may start or end at `p` among the spheres and the points `others`, above
+    /// the floor.
     fn drone_fits(&self, p: Vec3, others: &[Vec3]) -> bool {
         let min_sep = 2.0 * self.safety_radius + MARGIN;
+        let clear = self.safety_radius + MARGIN;
         p.is_finite()
-            && self.clearance(p) >= self.safety_radius + MARGIN
+            && self.floor.is_none_or(|f| p.z - f >= clear)
+            && self.clearance(p) >= clear
             && others.iter().all(|q| p.distance(*q) >= min_sep)
     }
 
@@ -270,6 +279,14 @@ impl Scene {
     fn sphere_fits(&self, center: Vec3, radius: Real) -> bool {
         let min = radius + self.safety_radius + MARGIN;
         center.is_finite() && self.starts.iter().chain(&self.goals).all(|p| p.distance(center) >= min)
+    }
+
+    /// Moves everything placed so far up by `height` (placement is invariant under it, but for
+    /// the floor, which the caller sets afterwards).
+    fn lift(&mut self, height: Real) {
+        let up = Vec3::Z * height;
+        self.spheres.iter_mut().for_each(|(c, _)| *c += up);
+        self.starts.iter_mut().chain(&mut self.goals).for_each(|p| *p += up);
     }
 
     /// Adds a start and goal pair drawn by `draw` until both fit.
@@ -340,6 +357,7 @@ impl Scene {
             name: Some(self.name),
             seed: Some(seed),
             planner,
+            world: self.floor.map(|f| WorldFile { floor: Some(HeightOrNone::Height(f)), ..WorldFile::default() }),
             obstacles: self
                 .spheres
                 .iter()
@@ -386,6 +404,27 @@ mod tests {
                 let file = generate(family, seed, &GenOptions::default()).unwrap();
                 Scenario::from_file(&file, family.name()).unwrap();
                 assert_eq!(file, generate(family, seed, &GenOptions::default()).unwrap());
+            }
+        }
+    }
+
+    #[test]
+    fn every_family_stands_on_the_ground_with_room_to_spare() {
+        let options =
+            [GenOptions::default(), GenOptions { drones: Some(30), size: Some(40.0), ..GenOptions::default() }];
+        for family in Family::ALL {
+            for seed in 0..20 {
+                for o in &options {
+                    let file = generate(family, seed, o).unwrap();
+                    let s = Scenario::from_file(&file, family.name()).unwrap();
+                    assert_eq!(s.world.floor, Some(GROUND), "{family} {seed}");
+                    let r = s.params.safety_radius;
+                    for d in &s.drones {
+                        for p in [d.start, d.goal] {
+                            assert!(p.z - GROUND >= r + MARGIN - 1e-6, "{family} {seed}: {} at z {}", d.id, p.z);
+                        }
+                    }
+                }
             }
         }
     }

@@ -1,7 +1,8 @@
 //! `swap`: `K` drones (default 6) on a circle of diameter `L` (default 16) in a horizontal
 //! plane, evenly spaced with a random phase, fly to the antipodal points, so every path
-//! crosses the centre at the same time. One scene in three uses a sphere of diameter `L`
-//! instead (Fibonacci points under a random rotation). `--obstacles M` (default 0) adds `M`
+//! crosses the centre at the same time; the circle is at height 5 above the ground. One scene
+//! in three uses a sphere of diameter `L` instead (Fibonacci points under a random rotation),
+//! lifted so that its lowest point is at height 5 too. `--obstacles M` (default 0) adds `M`
 //! random spheres (radii in `[0.5, 1.5]`) inside the ball of diameter `L / 2` about the centre.
 
 use super::{GenOptions, Resolved, Scene, SceneRng};
@@ -11,9 +12,10 @@ use crate::math::Vec3;
 pub(super) fn generate(rng: &mut SceneRng, options: &GenOptions) -> Result<Scene> {
     let o = options.resolve(Resolved { drones: 6, obstacles: 0, size: 16.0, radius_min: 0.5, radius_max: 1.5 })?;
     let radius = o.size / 2.0;
-    let center = Vec3::new(0.0, 0.0, 5.0);
     let mut scene = Scene::new();
     let on_sphere = rng.index(3) == 0;
+    let lowest = 5.0;
+    let center = Vec3::new(0.0, 0.0, if on_sphere { lowest + radius } else { lowest });
     let phase = std::f64::consts::TAU * rng.uniform();
     let (axis, angle) = (rng.unit(), std::f64::consts::TAU * rng.uniform());
     let rotation = glam::DQuat::from_axis_angle(axis, angle);
