@@ -122,13 +122,15 @@ pub fn check_collisions_reported(s: &Scenario, outcome: &PlanOutcome) -> bool {
     let eps = 1e-9 * (1.0 + r);
     let mut worst_sep = f64::INFINITY;
     let mut worst_clear = f64::INFINITY;
+    let surfaces = s.obstacles_and_surfaces();
     for f in &outcome.trajectory.frames {
         let p: &[Vec3] = &f.positions;
         for i in 0..p.len() {
             for k in i + 1..p.len() {
                 worst_sep = worst_sep.min(p[i].distance(p[k]));
             }
-            for o in &s.obstacles {
+            // The world's surfaces are obstacles too: floor contact is a collision.
+            for o in &surfaces {
                 // Where a moving obstacle is at this frame's time.
                 worst_clear = worst_clear.min(o.shape_at(f.time_s).distance(p[i]).distance - r);
             }

@@ -116,4 +116,24 @@ mod tests {
         assert!(s.length < flown);
         assert!(s.points.len() >= 3, "cannot go straight through the sphere");
     }
+
+    /// The floor is an obstacle to the shortcut: a zigzag that keeps the buffer above it is
+    /// straightened (and reports the floor's clearance), one that flies lower than the buffer is
+    /// kept as flown, never shortened along the floor.
+    #[test]
+    fn the_shortcut_keeps_the_buffer_from_the_floor() {
+        let floor = [Obstacle { shape: Shape::Plane(crate::geometry::Plane::floor(0.0)), motion: None }];
+        let zigzag = |height: f64| -> Vec<Vec3> {
+            (0..=20).map(|i| Vec3::new(f64::from(i) * 0.5, if i % 2 == 0 { 0.0 } else { 0.3 }, height)).collect()
+        };
+        let (r, buffer) = (0.5, 0.2);
+        let high = shortcut(&zigzag(1.0), &floor, r, buffer);
+        assert_eq!(high.points.len(), 2, "straightened");
+        assert_eq!(high.min_clearance, Some(0.5));
+        assert!(high.keeps_buffer);
+        let low = shortcut(&zigzag(r + 0.1), &floor, r, buffer);
+        assert_eq!(low.points.len(), 21, "every step kept as flown");
+        assert!(low.keeps_buffer, "flown steps are kept as flown");
+        assert!((low.min_clearance.unwrap() - 0.1).abs() < 1e-12);
+    }
 }

@@ -151,6 +151,37 @@ fn overlapping_obstacles_and_a_goal_among_many_stay_finite() {
     }
 }
 
+/// The same checks inside a world: random scenes get a floor (and one in two a ceiling) at
+/// random heights, so that some drones start or end on the wrong side of a surface or fly into
+/// one; every contact seen in the frames (the oracle measures the world's planes too) must be a
+/// reported collision, and `min_clearance` must count the surfaces.
+#[test]
+fn random_scenarios_inside_a_world_report_surface_contact() {
+    let config = ProptestConfig { cases: 64, source_file: Some(file!()), ..ProptestConfig::default() };
+    let (violated, clean) = (Cell::new(0u32), Cell::new(0u32));
+    let world = (-7.0f64..-2.0, prop::option::of(2.0f64..9.0));
+    TestRunner::new(config)
+        .run(&(any_scenario(), world), |(mut s, (floor, height))| {
+            s.world = World { floor: Some(floor), ceiling: height.map(|h| floor + h), bounds: None };
+            let outcome = checks::check_simulation(&s);
+            let r = &outcome.report;
+            // A drone that starts closer to the floor than its radius is in contact at once.
+            let below = s.drones.iter().any(|d| d.start.z - floor - s.params.safety_radius < 0.0);
+            if below {
+                prop_assert!(r.collisions > 0 && r.min_clearance.is_some_and(|c| c < 0.0), "{:?}", r);
+            }
+            let counter = if checks::check_collisions_reported(&s, &outcome) { &violated } else { &clean };
+            counter.set(counter.get() + 1);
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    // About 71% of these scenes show a violation in their frames (1424 of 2000 measured), so 64
+    // cases give about 18 clean ones; fewer than 3 on either side happens by chance with a
+    // probability of about 1e-7.
+    let (violated, clean) = (violated.get(), clean.get());
+    assert!(violated >= 3 && clean >= 3, "{violated} cases with a violation, {clean} without");
+}
+
 #[test]
 fn every_bundled_scenario_passes_the_fuzz_checks() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");

@@ -539,6 +539,28 @@ mod tests {
         }
     }
 
+    /// A world surface is an obstacle to the metrics like any other: a step that dips below the
+    /// floor by more than the safety radius is one contact episode, and `min_clearance` counts
+    /// the floor, whichever index finds the sources.
+    #[test]
+    fn a_floor_is_an_obstacle_to_the_metrics() {
+        let config = MetricsConfig { safety_radius: 0.5, goal_tolerance: 0.1, influence_distance: 3.0, max_step: 0.5 };
+        let floor = [Obstacle { shape: Shape::Plane(crate::geometry::Plane::floor(0.0)), motion: None }];
+        let goals = [Vec3::new(99.0, 0.0, 2.0)];
+        // Down to z = 0.4 (clearance -0.1), along it, back up to 1.2, down again to 0.45.
+        let path = [1.2, 0.8, 0.4, 0.4, 0.8, 1.2, 0.45].map(|z| Vec3::new(0.0, 0.0, z));
+        for index in [IndexKind::Grid, IndexKind::None] {
+            let mut m = MetricsAccumulator::new(1, config).with_index(index);
+            m.observe_start(&path[..1], &goals, &floor);
+            assert_eq!(m.drone(0).min_clearance, Some(1.2 - 0.5), "{index:?}: in reach from the start");
+            for (k, w) in path.windows(2).enumerate() {
+                m.observe(k + 1, &w[..1], &w[1..], &goals, &floor);
+            }
+            assert_eq!(m.collisions, 2, "{index:?}: two episodes below the radius");
+            assert!((m.drone(0).min_clearance.unwrap() + 0.1).abs() < 1e-12, "{index:?}");
+        }
+    }
+
     /// The early-outs never change a reported value: a dense, colliding random swarm among
     /// spheres, boxes and cylinders gives bit-identical minima and the same collision count as
     /// computing every exact value, with either index.

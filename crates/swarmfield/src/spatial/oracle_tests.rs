@@ -1,12 +1,12 @@
 //! Oracle tests: the indexed paths against the all-pairs paths, and 1 thread against 2.
 
 use crate::bench::SyntheticSwarm;
-use crate::geometry::{Cuboid, Cylinder, Shape, Sphere};
+use crate::geometry::{Aabb, Cuboid, Cylinder, Shape, Sphere};
 use crate::math::{Real, Vec3};
 use crate::obstacle::Obstacle;
 use crate::params::Method;
 use crate::rng::DroneRng;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, World};
 use crate::sim::{PlanOutcome, Record, SimOptions, Simulation};
 use crate::spatial::IndexKind;
 
@@ -53,6 +53,22 @@ pub(crate) fn crossing_scene(n: usize, spheres: usize, seed: u64, method: Method
     s
 }
 
+/// The crossing scene inside a world: a floor 1 below the lowest start and goal (within rho0 of
+/// the lowest layer), a ceiling and a geofence box around the swarm, the box's walls 1.5 beyond
+/// the outermost starts and goals.
+pub(crate) fn walled_crossing_scene(n: usize, spheres: usize, seed: u64, method: Method) -> Scenario {
+    let mut s = crossing_scene(n, spheres, seed, method);
+    let points = || s.drones.iter().flat_map(|d| [d.start, d.goal]);
+    let lo = points().fold(Vec3::splat(Real::INFINITY), Vec3::min);
+    let hi = points().fold(Vec3::splat(Real::NEG_INFINITY), Vec3::max);
+    s.world = World {
+        floor: Some(lo.z - 1.0),
+        ceiling: Some(hi.z + 2.0),
+        bounds: Some(Aabb { min: lo - Vec3::splat(1.5), max: hi + Vec3::splat(3.0) }),
+    };
+    s
+}
+
 fn run(scenario: &Scenario, index: IndexKind) -> (PlanOutcome, Vec<Vec3>, u64) {
     let mut sim = Simulation::new(scenario, SimOptions { record: Record::None, index });
     while sim.step().is_none() {}
@@ -86,10 +102,30 @@ fn index_and_all_pairs_give_the_same_500_step_run() {
     }
 }
 
+/// The world's planes go through the index's unbounded list and are found exactly as the
+/// all-pairs path finds them: the same run, bit for bit, and the surfaces are felt.
+#[test]
+fn index_and_all_pairs_agree_among_world_surfaces() {
+    let scenario = walled_crossing_scene(150, 30, 4, Method::Escape);
+    assert_eq!(scenario.world.surfaces().len(), 6);
+    let (oracle, oracle_pos, oracle_pairs) = run(&scenario, IndexKind::None);
+    let (indexed, indexed_pos, indexed_pairs) = run(&scenario, IndexKind::Grid);
+    assert_eq!(indexed_pos, oracle_pos);
+    assert_eq!(indexed_pairs, oracle_pairs);
+    assert_eq!(indexed.report, oracle.report);
+    assert_eq!(indexed.escapes, oracle.escapes);
+    // Without the world the flight differs: the surfaces were in reach and pushed.
+    let mut free = scenario.clone();
+    free.world = World::default();
+    let (_, free_pos, _) = run(&free, IndexKind::Grid);
+    assert_ne!(free_pos, oracle_pos);
+}
+
 #[cfg(feature = "parallel")]
 #[test]
 fn one_and_two_threads_are_bit_identical() {
-    let scenario = crossing_scene(400, 60, 9, Method::Escape);
+    // Inside a world, so that the parallel path sees planes too.
+    let scenario = walled_crossing_scene(400, 60, 9, Method::Escape);
     assert!(scenario.drones.len() >= crate::planner::PARALLEL_MIN_DRONES, "must take the parallel path");
     let on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
