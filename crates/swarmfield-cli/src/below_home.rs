@@ -40,7 +40,7 @@ impl LowestZ {
 /// The drones of `scenario` (id, lowest z) whose lowest `z` is below 0, in drone order; empty
 /// when the scene has a floor (its ground is declared).
 #[must_use]
-pub fn below_home<'a>(scenario: &'a Scenario, lowest: impl IntoIterator<Item = f64>) -> Vec<(&'a str, f64)> {
+pub fn below_home(scenario: &Scenario, lowest: impl IntoIterator<Item = f64>) -> Vec<(&str, f64)> {
     if scenario.world.effective_floor().is_some() {
         return Vec::new();
     }

@@ -5,7 +5,10 @@ use assert_cmd::Command;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use swarmfield::math::Vec3;
-use swarmfield::timing::TimedTrajectory;
+
+#[path = "support/timed.rs"]
+mod timed_file;
+use timed_file::{HALF_MM, timed};
 
 const ORIGIN: (f64, f64, f64) = (47.397742, 8.545594, 488.0);
 
@@ -24,20 +27,6 @@ fn result_dir() -> (tempfile::TempDir, PathBuf) {
     swarmfield().arg("run").arg(scenario("swap")).arg("--out").arg(&dir).assert().success();
     (tmp, dir)
 }
-
-fn timed(dir: &Path) -> Vec<(String, TimedTrajectory)> {
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("timed.json")).unwrap()).unwrap();
-    assert_eq!(v["version"], 1);
-    v["drones"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|d| (d["id"].as_str().unwrap().to_owned(), serde_json::from_value(d.clone()).unwrap()))
-        .collect()
-}
-
-/// Half a millimetre (or ms, or mm/s): the most a value written with 3 decimals is off by.
-const HALF_MM: f64 = 5.0e-4 + 1e-9;
 
 fn within_half_mm(a: Vec3, b: Vec3) -> bool {
     (a - b).abs().max_element() <= HALF_MM

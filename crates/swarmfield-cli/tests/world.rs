@@ -6,11 +6,12 @@ use assert_cmd::Command;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use swarmfield::Scenario;
-use swarmfield::timing::TimedTrajectory;
+
+#[path = "support/timed.rs"]
+mod timed_file;
+use timed_file::{HALF_MM, timed};
 
 const ORIGIN: &str = "47.397742,8.545594,488.0";
-/// Half a millimetre: the most a value written with 3 decimals is off by.
-const HALF_MM: f64 = 5.0e-4 + 1e-9;
 
 fn swarmfield() -> Command {
     Command::new(env!("CARGO_BIN_EXE_swarmfield"))
@@ -38,19 +39,9 @@ fn scene_file(dir: &Path, world: &str, start: [f64; 3], goal: [f64; 3]) -> PathB
     path
 }
 
-fn timed(dir: &Path) -> Vec<(String, TimedTrajectory)> {
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("timed.json")).unwrap()).unwrap();
-    v["drones"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|d| (d["id"].as_str().unwrap().to_owned(), serde_json::from_value(d.clone()).unwrap()))
-        .collect()
-}
-
 /// The `z` column (index 4) of a `time,drone,x,y,z,...` CSV.
 fn z_column(text: &str) -> Vec<f64> {
-    text.lines().skip(1).map(|l| l.rsplitn(7, ',').nth(3).unwrap().parse().unwrap()).collect()
+    text.lines().skip(1).map(|l| l.rsplit(',').nth(3).unwrap().parse().unwrap()).collect()
 }
 
 #[test]

@@ -35,7 +35,7 @@ fn main() -> ExitCode {
         }
     };
     let goals: Vec<Vec3> = scenario.drones.iter().map(|d| d.goal).collect();
-    let planner = Planner::from_parts(goals.clone(), scenario.obstacles.clone(), scenario.params, scenario.seed);
+    let planner = Planner::from_parts(goals.clone(), scenario.obstacles_and_surfaces(), scenario.params, scenario.seed);
     let mut planner = match planner {
         Ok(p) => p,
         Err(e) => {

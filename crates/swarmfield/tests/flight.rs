@@ -42,7 +42,9 @@ fn online_api_loop_is_bit_identical_to_batch_run() {
         let batch = Simulation::new(&s, SimOptions::default()).run();
         assert!(batch.report.escapes > 0 || name == "gnron", "{name}: the test should cover escapes");
         let goals = s.drones.iter().map(|d| d.goal).collect();
-        for planner in [Planner::new(&s), Planner::from_parts(goals, s.obstacles.clone(), s.params, s.seed).unwrap()] {
+        for planner in
+            [Planner::new(&s), Planner::from_parts(goals, s.obstacles_and_surfaces(), s.params, s.seed).unwrap()]
+        {
             let online = online_loop(planner, &s);
             assert_eq!(online.len(), batch.trajectory.frames.len(), "{name}: step count");
             for (k, (f, (x, v))) in batch.trajectory.frames.iter().zip(&online).enumerate() {

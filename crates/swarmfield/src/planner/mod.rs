@@ -144,7 +144,8 @@ impl Planner {
     /// A planner for drones with these `goals` among `obstacles`, with `params` and the `seed`
     /// of the escape directions. Drone `i` of every later [`Planner::command`] call is the drone
     /// of `goals[i]`. Gives exactly the same commands as [`Planner::new`] on a scenario with
-    /// the same goals, obstacles, parameters and seed.
+    /// the same goals, obstacles (a scenario's [`Scenario::obstacles_and_surfaces`], its world's
+    /// planes included), parameters and seed.
     ///
     /// ```
     /// use swarmfield::{Planner, PlannerParams};
@@ -236,7 +237,9 @@ impl Planner {
         &self.goals
     }
 
-    /// The static obstacles (see [`Planner::all_obstacles`] and [`Planner::moving_obstacles`]).
+    /// The static obstacles (see [`Planner::all_obstacles`] and [`Planner::moving_obstacles`]);
+    /// for a planner built from a scenario, the world's surfaces are the last of them
+    /// ([`Scenario::obstacles_and_surfaces`]).
     #[must_use]
     pub fn obstacles(&self) -> &[Obstacle] {
         self.obstacles.static_obstacles()
@@ -343,6 +346,8 @@ impl Planner {
     /// Replaces the obstacles seen from the next step on (moving obstacles: pass their current
     /// placement before each [`Planner::command`]). The drones' escape memory is kept; the
     /// obstacle index is rebuilt (O(M log M)) and the drones' cached obstacle lists dropped.
+    /// The world's surfaces are obstacles too ([`crate::geometry::Shape::Plane`]): a planner
+    /// built from a scenario with `[world]` keeps them only if they are in the new list.
     ///
     /// ```
     /// use swarmfield::{Planner, PlannerParams};

@@ -52,16 +52,19 @@ struct Node {
 pub struct ObstacleIndex {
     nodes: Vec<Node>,
     /// Item boxes in leaf order, with the obstacle index of each.
-    items: Vec<(Aabb, u32)>,
+    items: Vec<Item>,
     /// Boxes that are not finite (unbounded obstacles), tested on every query.
-    unbounded: Vec<(Aabb, u32)>,
+    unbounded: Vec<Item>,
 }
+
+/// An obstacle's box and its index.
+type Item = (Aabb, u32);
 
 impl ObstacleIndex {
     /// Indexes the given `(obstacle index, bounding box)` pairs.
     #[must_use]
     pub fn new(boxes: impl IntoIterator<Item = (usize, Aabb)>) -> Self {
-        let (mut items, unbounded): (Vec<(Aabb, u32)>, Vec<(Aabb, u32)>) =
+        let (mut items, unbounded): (Vec<Item>, Vec<Item>) =
             boxes.into_iter().map(|(j, b)| (b, j as u32)).partition(|(b, _)| b.min.is_finite() && b.max.is_finite());
         let mut nodes = Vec::with_capacity(2 * items.len().div_ceil(LEAF_SIZE));
         if !items.is_empty() {
@@ -123,7 +126,7 @@ impl ObstacleIndex {
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
         self.nodes.capacity() * size_of::<Node>()
-            + (self.items.capacity() + self.unbounded.capacity()) * size_of::<(Aabb, u32)>()
+            + (self.items.capacity() + self.unbounded.capacity()) * size_of::<Item>()
     }
 }
 
@@ -135,7 +138,7 @@ fn dist_sq(b: &Aabb, p: Vec3) -> Real {
 
 /// Builds the subtree over `items` (whose first item is at `offset` in the whole list) and
 /// returns its node index.
-fn build(nodes: &mut Vec<Node>, items: &mut [(Aabb, u32)], offset: usize) -> usize {
+fn build(nodes: &mut Vec<Node>, items: &mut [Item], offset: usize) -> usize {
     let bounds = items.iter().map(|(b, _)| *b).reduce(Aabb::union).unwrap_or(Aabb { min: Vec3::ZERO, max: Vec3::ZERO });
     let id = nodes.len();
     if items.len() <= LEAF_SIZE {
