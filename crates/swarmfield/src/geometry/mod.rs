@@ -118,6 +118,13 @@ impl Shape {
     }
 
     /// Whether the shape is unbounded (a plane): its box is infinite, it has no bounding ball.
+    ///
+    /// ```
+    /// use swarmfield::geometry::{Plane, Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// assert!(Shape::Plane(Plane::floor(0.0)).is_unbounded());
+    /// assert!(!Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 }).is_unbounded());
+    /// ```
     #[must_use]
     pub fn is_unbounded(&self) -> bool {
         matches!(self, Self::Plane(_))

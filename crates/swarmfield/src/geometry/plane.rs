@@ -102,6 +102,12 @@ impl Plane {
 
     /// The point of the plane closest to the origin, `offset * normal`: a finite point to stand
     /// for a shape that has no centre.
+    ///
+    /// ```
+    /// use swarmfield::geometry::Plane;
+    /// use swarmfield::math::Vec3;
+    /// assert_eq!(Plane::ceiling(4.0).foot_of_origin(), Vec3::new(0.0, 0.0, 4.0));
+    /// ```
     #[must_use]
     pub fn foot_of_origin(&self) -> Vec3 {
         self.normal * self.offset

@@ -2,7 +2,7 @@
 //!
 //! A [`Scenario`] is only ever built by validating a [`ScenarioFile`], so everything downstream
 //! can rely on finite numbers, positive radii and gains, and starts and goals clear of
-//! obstacles and of each other.
+//! obstacles, of the world's surfaces ([`World`], `[world]`) and of each other.
 
 mod file;
 mod formation;

@@ -77,6 +77,12 @@ impl World {
     }
 
     /// The upper limit along `z`: the lower of the ceiling and the box's top.
+    ///
+    /// ```
+    /// use swarmfield::scenario::World;
+    /// assert_eq!(World { ceiling: Some(4.0), ..World::default() }.effective_ceiling(), Some(4.0));
+    /// assert_eq!(World::default().effective_ceiling(), None);
+    /// ```
     #[must_use]
     pub fn effective_ceiling(&self) -> Option<Real> {
         min_opt(self.ceiling, self.bounds.map(|b| b.max.z))
@@ -114,6 +120,14 @@ impl World {
     }
 
     /// The surfaces as static obstacles, in the order of [`World::surfaces`].
+    ///
+    /// ```
+    /// use swarmfield::geometry::{Plane, Shape};
+    /// use swarmfield::scenario::World;
+    /// let ground = World { floor: Some(0.0), ..World::default() }.obstacles();
+    /// assert_eq!(ground[0].shape, Shape::Plane(Plane::floor(0.0)));
+    /// assert!(!ground[0].is_moving());
+    /// ```
     #[must_use]
     pub fn obstacles(&self) -> Vec<Obstacle> {
         self.surfaces().into_iter().map(|plane| Obstacle { shape: Shape::Plane(plane), motion: None }).collect()
