@@ -169,6 +169,7 @@ impl PlannerParams {
             max_speed: self.max_speed,
             max_accel: self.max_accel,
             safety_radius: self.safety_radius,
+            margin: crate::safety::ROUNDING_MARGIN,
         })
     }
 }

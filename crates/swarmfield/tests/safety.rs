@@ -5,7 +5,7 @@
 
 use swarmfield::generate::{Family, GenOptions, generate};
 use swarmfield::safety::SafetyMode;
-use swarmfield::scenario::Format;
+use swarmfield::scenario::{Format, World};
 use swarmfield::{Method, RunReport, Scenario, SimOptions, Simulation};
 
 /// Plans with every step recorded; checks every recorded position and velocity is finite.
@@ -226,6 +226,8 @@ fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
         }
         let mut scenario = Scenario::from_path(&path).unwrap();
         scenario.params.safety = SafetyMode::Off;
+        // The pins predate world surfaces too: the bundled scenes now stand on a floor.
+        scenario.world = World::default();
         for method in Method::ALL {
             scenario.params.method = method;
             let pinned: serde_json::Value = serde_json::from_str(

@@ -251,8 +251,9 @@ impl StepContext<'_> {
             let free_speed =
                 k.max_speed.min(self.field.attractive_gain * rho_g).min((2.0 * k.max_accel * rho_g).sqrt());
             // The world surfaces within rho0 (plane sources), which the escape is turned along.
-            let surfaces = scratch[..obstacle_sources]
+            let surfaces = sources[..obstacle_sources]
                 .iter()
+                .filter(within)
                 .filter(|&&(j, _)| self.obstacles[j as usize].shape.is_unbounded())
                 .map(|&(_, s)| s.normal);
             let (push, started) =
@@ -261,7 +262,7 @@ impl StepContext<'_> {
             memory.escape_started = started;
         }
         let command = self.kinematics.velocity_command(force, self.velocities[i], goal - p);
-        let Some(limits) = &self.safety else { return command };
+        let Some(limits) = &self.safety.map(|l| l.at(p)) else { return command };
         memory.filter.desired = command;
         let barriers = self.barriers(i, sources, obstacle_sources, None, limits);
         memory.filter.result = filter_command(command, self.velocities[i], barriers, limits, &mut scratch.half_spaces);
@@ -304,7 +305,7 @@ impl StepContext<'_> {
         scratch: &mut Scratch,
         results: &[Filtered],
     ) -> Filtered {
-        let Some(limits) = &self.safety else { return results[k] };
+        let Some(limits) = &self.safety.map(|l| l.at(self.positions[k])) else { return results[k] };
         let obstacle_sources = self.gather_sources(k, &mut memory.near, &mut scratch.sources);
         let barriers = self.barriers(k, &scratch.sources, obstacle_sources, Some(results), limits);
         filter_command(memory.filter.desired, self.velocities[k], barriers, limits, &mut scratch.half_spaces)

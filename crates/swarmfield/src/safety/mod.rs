@@ -111,15 +111,37 @@ pub struct SafetyLimits {
     pub max_accel: Real,
     /// Safety radius of a drone (world units).
     pub safety_radius: Real,
+    /// Clearance kept in reserve against rounding (world units): the filter keeps
+    /// `c >= margin` rather than `c >= 0`, so a clearance computed in floating point never reads
+    /// below zero ([`SafetyLimits::at`]).
+    pub margin: Real,
 }
 
+/// The rounding reserve per unit of coordinate magnitude ([`SafetyLimits::at`]).
+pub const ROUNDING_MARGIN: Real = 1e-9;
+
 impl SafetyLimits {
+    /// These limits for a drone at `position`: a rounding reserve of
+    /// `ROUNDING_MARGIN (1 + max |coordinate|)` world units (1e-9 near the origin), far above the
+    /// error of a clearance computed there and far below any distance that matters.
+    ///
+    /// ```
+    /// use swarmfield::safety::SafetyLimits;
+    /// use swarmfield::math::Vec3;
+    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5, margin: 0.0 };
+    /// assert!((l.at(Vec3::new(0.0, -999.0, 3.0)).margin - 1e-6).abs() < 1e-18);
+    /// ```
+    #[must_use]
+    pub fn at(self, position: Vec3) -> Self {
+        Self { margin: ROUNDING_MARGIN * (1.0 + position.abs().max_element()), ..self }
+    }
+
     /// `tau = dt + (v_max + surface_speed) / (2 a_max)` (s): the longest horizon, for a drone
     /// that may fly at `v_max` ([`SafetyLimits::horizon_for`] with `B = v_max`).
     ///
     /// ```
     /// use swarmfield::safety::SafetyLimits;
-    /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
+    /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5, margin: 0.0 };
     /// assert!((l.horizon_s(0.0) - 0.25).abs() < 1e-12);
     /// ```
     #[must_use]
@@ -141,7 +163,7 @@ impl SafetyLimits {
     /// ```
     /// use swarmfield::safety::SafetyLimits;
     /// use swarmfield::math::Vec3;
-    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
+    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5, margin: 0.0 };
     /// assert!((l.speed_bound(Vec3::X) - 1.5).abs() < 1e-12);
     /// assert_eq!(l.speed_bound(Vec3::X * 1.9), 2.0);
     /// ```
@@ -156,7 +178,7 @@ impl SafetyLimits {
     ///
     /// ```
     /// use swarmfield::safety::SafetyLimits;
-    /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
+    /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5, margin: 0.0 };
     /// assert!((l.reach() - 0.5).abs() < 1e-12);
     /// ```
     #[must_use]
@@ -176,7 +198,7 @@ impl SafetyLimits {
     /// ```
     /// use swarmfield::safety::SafetyLimits;
     /// use swarmfield::math::Vec3;
-    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
+    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5, margin: 0.0 };
     /// assert!((l.stop_command(Vec3::X * 2.0) - Vec3::X * 1.5).length() < 1e-12);
     /// assert_eq!(l.stop_command(Vec3::Y * 0.3), Vec3::ZERO);
     /// ```
@@ -193,7 +215,7 @@ impl SafetyLimits {
     /// ```
     /// use swarmfield::safety::SafetyLimits;
     /// use swarmfield::math::Vec3;
-    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
+    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5, margin: 0.0 };
     /// assert!((l.committed_length(Vec3::X * 2.0) - 0.6).abs() < 1e-12);
     /// ```
     #[must_use]
@@ -258,7 +280,7 @@ impl Barrier {
     /// ```
     /// use swarmfield::safety::{Barrier, SafetyLimits};
     /// use swarmfield::math::Vec3;
-    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
+    /// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5, margin: 0.0 };
     /// // A drone 3 ahead flying at us at 2 units/s commits to the next 0.6 units.
     /// let b = Barrier::committed(Vec3::ZERO, Vec3::X * 3.0, -Vec3::X * 2.0, &l);
     /// assert!((b.clearance - (3.0 - 0.6 - 1.0)).abs() < 1e-12 && b.normal == -Vec3::X && b.share == 1.0);
@@ -286,7 +308,7 @@ impl Barrier {
     /// ```
     /// use swarmfield::safety::{Barrier, SafetyLimits};
     /// use swarmfield::math::Vec3;
-    /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5 };
+    /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 5.0, safety_radius: 0.5, margin: 0.0 };
     /// // A floor 0.1 below: descend at most 0.1 / 0.25 = 0.4 units/s.
     /// let h = Barrier::surface(0.1, Vec3::Z).half_space(&l, 2.0);
     /// assert!((h.offset + 0.4).abs() < 1e-12 && h.normal == Vec3::Z);
@@ -294,7 +316,8 @@ impl Barrier {
     #[must_use]
     pub fn half_space(&self, limits: &SafetyLimits, speed_bound: Real) -> HalfSpace {
         let tau = limits.horizon_for(speed_bound, self.velocity.length());
-        HalfSpace { normal: self.normal, offset: self.normal.dot(self.velocity) - self.share * self.clearance / tau }
+        let reserve = self.clearance - limits.margin;
+        HalfSpace { normal: self.normal, offset: self.normal.dot(self.velocity) - self.share * reserve / tau }
     }
 }
 
@@ -317,7 +340,7 @@ pub struct Filtered {
 /// ```
 /// use swarmfield::safety::{Barrier, SafetyLimits, filter_command};
 /// use swarmfield::math::Vec3;
-/// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 6.0, safety_radius: 0.5 };
+/// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 6.0, safety_radius: 0.5, margin: 0.0 };
 /// let floor = Barrier::surface(0.05, Vec3::Z);
 /// // Descending at 0.4 units/s toward a floor 0.05 away: the filter slows the descent.
 /// let f = filter_command(-Vec3::Z * 0.5, -Vec3::Z * 0.4, [floor], &l, &mut Vec::new());

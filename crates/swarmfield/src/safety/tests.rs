@@ -5,7 +5,7 @@ use super::*;
 use crate::math::{closest_approach, segment_closest_t};
 use crate::rng::DroneRng;
 
-const LIMITS: SafetyLimits = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 6.0, safety_radius: 0.5 };
+const LIMITS: SafetyLimits = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 6.0, safety_radius: 0.5, margin: 0.0 };
 
 fn random_unit(rng: &mut DroneRng) -> Vec3 {
     unit_or(Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5), Vec3::Z)
