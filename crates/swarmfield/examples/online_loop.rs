@@ -1,14 +1,15 @@
 //! Drives the online [`swarmfield::Planner`] from a control loop, as a ROS node or an offboard
-//! flight-controller loop would: each tick it reads noisy position measurements, asks the
-//! planner for every drone's velocity command, and hands the commands to the vehicles (here a
-//! simulated point mass, `x += v dt`).
+//! flight-controller loop would: each tick it reads noisy position measurements and the time,
+//! asks the planner for every drone's command, and hands the velocities to the vehicles (here a
+//! simulated point mass, `x += v h`). The loop does not tick exactly at `dt`: each interval is
+//! drawn between `0.6 dt` and `dt`, as a loop that is sometimes early would.
 //!
 //! ```sh
 //! cargo run --example online_loop -p swarmfield -- scenarios/paper.toml 0.02
 //! ```
 //!
-//! Arguments: a scenario file (default `scenarios/paper.toml`) and the standard deviation-like
-//! half-width of the uniform position noise in world units (default 0.02). The noise is seeded
+//! Arguments: a scenario file (default `scenarios/paper.toml`) and the half-width of the
+//! uniform position noise in world units (default 0.02). The noise and the intervals are seeded
 //! from the scenario seed, so every run prints the same numbers.
 
 use std::process::ExitCode;
@@ -45,6 +46,8 @@ fn main() -> ExitCode {
     };
     let dt = scenario.params.dt;
     let n = goals.len();
+    let mut clock = DroneRng::new(scenario.seed ^ 0x71C4, 0);
+    let mut t = 0.0;
     // The vehicles' true state, which the loop never sees directly.
     let mut truth: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();
     let mut velocity = vec![Vec3::ZERO; n];
@@ -60,14 +63,16 @@ fn main() -> ExitCode {
             let mut u = || noise * (2.0 * rng.uniform() - 1.0);
             *m = *x + Vec3::new(u(), u(), u());
         }
-        if let Err(e) = planner.command(&measured, &velocity, &mut commands) {
+        if let Err(e) = planner.command(t, &measured, &velocity, &mut commands) {
             eprintln!("error: {e}");
             return ExitCode::from(1);
         }
-        for ((x, v), &cmd) in truth.iter_mut().zip(&mut velocity).zip(&commands) {
-            *v = cmd;
-            *x += cmd * dt;
+        let interval = dt * (0.6 + 0.4 * clock.uniform());
+        for ((x, v), cmd) in truth.iter_mut().zip(&mut velocity).zip(&commands) {
+            *v = cmd.velocity;
+            *x += cmd.velocity * interval;
         }
+        t += interval;
         for i in 0..n {
             for k in i + 1..n {
                 min_separation = min_separation.min(truth[i].distance(truth[k]));
@@ -76,7 +81,7 @@ fn main() -> ExitCode {
         tick += 1;
         if tick % 100 == 0 {
             let worst = truth.iter().zip(&goals).map(|(x, g)| x.distance(*g)).fold(0.0, f64::max);
-            println!("t = {:6.2} s  farthest drone {worst:7.3} from its goal", tick as f64 * dt);
+            println!("t = {t:6.2} s  farthest drone {worst:7.3} from its goal");
         }
         if truth.iter().zip(&goals).all(|(x, g)| x.distance(*g) <= tolerance) {
             break;
@@ -84,9 +89,8 @@ fn main() -> ExitCode {
     }
     let reached = truth.iter().zip(&goals).filter(|(x, g)| x.distance(**g) <= tolerance).count();
     println!(
-        "{reached}/{n} drones within {tolerance} of their goals after {:.2} s ({tick} ticks), \
+        "{reached}/{n} drones within {tolerance} of their goals after {t:.2} s ({tick} ticks), \
          {} escapes, min separation {:.3} (sampled at the ticks)",
-        tick as f64 * dt,
         planner.escapes().sum::<u32>(),
         min_separation
     );

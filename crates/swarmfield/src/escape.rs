@@ -10,6 +10,17 @@
 //!   by less than `window_progress` times the free-flight distance. This catches a drone that
 //!   chatters in front of an obstacle at a speed well above epsilon.
 //!
+//! **Time, not calls.** The detector is fed once per planner command, and the commands of a
+//! real control loop do not come exactly `dt` apart, so every count above is a time measured in
+//! steps of `dt`: each update carries the time since the previous one, `u = h / dt` (1 at the
+//! nominal rate). The short-step test compares the step with `epsilon u` and `window_progress`
+//! times the free step over `u`, and fires once the short steps add up to `step_count` steps
+//! of time; the window spans `window_steps dt` seconds (its oldest sample is the newest one
+//! at least that old, samples are kept at least one `dt` apart, so the memory stays
+//! `O(window_steps)` at any rate); an escape lasts at most `escape_max_steps dt` seconds. At
+//! the nominal rate (`u = 1`, exactly, see [`crate::Planner::command`]) every sum is an exact
+//! integer and the detector is the step-counting one, bit for bit.
+//!
 //! The *free speed* is the speed the attraction alone would command at the current goal
 //! distance, `min(v_max, eta rho_g, sqrt(2 a_max rho_g))`; the free step is that times `dt`
 //! and the free-flight distance that times the window's duration. Measuring stagnation against
@@ -48,8 +59,8 @@ pub struct ActiveEscape {
     pub origin: Vec3,
     /// The push direction `n`, a unit vector orthogonal to the goal direction at `origin`.
     pub direction: Vec3,
-    /// Steps spent in this escape so far.
-    pub steps: usize,
+    /// Time spent in this escape so far, in steps of `dt`.
+    pub steps: Real,
 }
 
 /// Why a stall was declared.
@@ -61,13 +72,26 @@ pub enum StallKind {
     Window,
 }
 
+/// One sample of the stagnation window.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Sample {
+    position: Vec3,
+    rho_g: Real,
+    /// The detector's clock when it was taken (steps of `dt`).
+    at: Real,
+}
+
 /// Per-drone detector and escape state.
 #[derive(Clone, Debug)]
 pub struct EscapeMemory {
-    /// Recent positions and goal distances, newest last (at most `window_steps + 1`).
-    history: VecDeque<(Vec3, Real)>,
-    /// Consecutive steps shorter than epsilon.
-    short_steps: usize,
+    /// Window samples, oldest first, at least one step of `dt` apart.
+    history: VecDeque<Sample>,
+    /// The position at the previous update (the short-step test's step starts there).
+    last: Option<Vec3>,
+    /// Time of the current run of short steps (steps of `dt`).
+    short_steps: Real,
+    /// Time fed so far (steps of `dt`).
+    clock: Real,
     /// The escape in progress, if any.
     pub active: Option<ActiveEscape>,
     /// Escapes started so far.
@@ -79,52 +103,92 @@ impl EscapeMemory {
     /// Fresh memory for drone `index` under `seed`.
     #[must_use]
     pub fn new(seed: u64, index: usize) -> Self {
-        Self { history: VecDeque::new(), short_steps: 0, active: None, escapes: 0, rng: DroneRng::new(seed, index) }
+        Self {
+            history: VecDeque::new(),
+            last: None,
+            short_steps: 0.0,
+            clock: 0.0,
+            active: None,
+            escapes: 0,
+            rng: DroneRng::new(seed, index),
+        }
+    }
+
+    /// Forgets the stall evidence and ends any escape in progress (the escape count and the
+    /// random stream are kept): for a drone whose goal changed, whose old progress says nothing.
+    ///
+    /// ```
+    /// use swarmfield::escape::EscapeMemory;
+    /// use swarmfield::math::Vec3;
+    /// use swarmfield::PlannerParams;
+    /// let p = PlannerParams::default();
+    /// let mut m = EscapeMemory::new(1, 0);
+    /// while !m.update(Vec3::ZERO, Vec3::X * 20.0, 0.1, 1.0, &p.stall, &p.escape, []).1 {}
+    /// m.restart();
+    /// assert!(m.active.is_none() && m.escapes == 1);
+    /// ```
+    pub fn restart(&mut self) {
+        self.active = None;
+        self.forget();
+    }
+
+    fn forget(&mut self) {
+        self.history.clear();
+        self.last = None;
+        self.short_steps = 0.0;
     }
 
     /// Feeds the current position; returns the escape push `F_add` to add to the APF force,
-    /// and whether a new escape started at this step. `free_step` is the distance the attraction
-    /// alone would move the drone in one step (see the module docs); `surfaces` are the outward
-    /// normals of the world surfaces within the influence distance, read only when an escape
-    /// starts (its direction is turned along them, [`turn_along_surfaces`]).
+    /// and whether a new escape started at this update. `free_step` is the distance the
+    /// attraction alone would move the drone in one step of `dt` (see the module docs),
+    /// `steps` the time since the previous update in steps of `dt` (1 at the nominal rate;
+    /// ignored at the first); `surfaces` are the outward normals of the world surfaces within
+    /// the influence distance, read only when an escape starts (its direction is turned along
+    /// them, [`turn_along_surfaces`]).
+    #[expect(clippy::too_many_arguments, reason = "the step's inputs and the two parameter groups")]
     pub fn update(
         &mut self,
         position: Vec3,
         goal: Vec3,
         free_step: Real,
+        steps: Real,
         stall: &StallParams,
         escape: &EscapeParams,
         surfaces: impl IntoIterator<Item = Vec3>,
     ) -> (Vec3, bool) {
         let rho_g = position.distance(goal);
+        self.clock += steps;
         if let Some(active) = &mut self.active {
-            active.steps += 1;
-            if position.distance(active.origin) < escape.radius && active.steps < escape.max_steps {
+            active.steps += steps;
+            if position.distance(active.origin) < escape.radius && active.steps < escape.max_steps as Real {
                 return (active.direction * escape.gain, false);
             }
             self.active = None;
-            self.history.clear();
-            self.short_steps = 0;
+            self.forget();
         }
-        if let Some(&(last, _)) = self.history.back() {
+        if let Some(last) = self.last {
             let step = position.distance(last);
-            if step < stall.step_epsilon && step < stall.window_progress * free_step {
-                self.short_steps += 1;
+            if step < stall.step_epsilon * steps && step < stall.window_progress * free_step * steps {
+                self.short_steps += steps;
             } else {
-                self.short_steps = 0;
+                self.short_steps = 0.0;
             }
         }
-        // The window holds `window_steps + 1` entries, one more between the push and the pop
-        // below. It grows by doubling, as a deque does, but its last growth stops at exactly
-        // that size: `(window_steps + 2) x 32` bytes per drone (1.3 KiB, not the 2 KiB of a
-        // doubled capacity of 64), and no more than a deque holds in a short run.
+        self.last = Some(position);
+        // The window holds `window_steps + 1` samples at the nominal rate, one more between the
+        // push and the pop below. It grows by doubling, as a deque does, but its last growth
+        // stops at exactly that size: `(window_steps + 2) x 40` bytes per drone, and no more
+        // than a deque holds in a short run.
         let full = stall.window_steps + 2;
         let (len, capacity) = (self.history.len(), self.history.capacity());
         if len == capacity && capacity < full {
             self.history.reserve_exact((2 * capacity).clamp(4, full) - len);
         }
-        self.history.push_back((position, rho_g));
-        while self.history.len() > stall.window_steps + 1 {
+        if self.history.back().is_none_or(|s| self.clock - s.at >= 1.0) {
+            self.history.push_back(Sample { position, rho_g, at: self.clock });
+        }
+        let window = stall.window_steps as Real;
+        while self.history.len() > 1 && self.history.get(1).is_some_and(|s| self.clock - s.at >= window) {
             self.history.pop_front();
         }
         if rho_g <= stall.goal_distance || self.stall_kind(position, rho_g, free_step, stall).is_none() {
@@ -132,20 +196,21 @@ impl EscapeMemory {
         }
         let to_goal = unit_or(goal - position, Vec3::X);
         let direction = turn_along_surfaces(self.rng.orthogonal_unit(to_goal), to_goal, surfaces);
-        self.active = Some(ActiveEscape { origin: position, direction, steps: 0 });
+        self.active = Some(ActiveEscape { origin: position, direction, steps: 0.0 });
         self.escapes += 1;
         (direction * escape.gain, true)
     }
 
     fn stall_kind(&self, position: Vec3, rho_g: Real, free_step: Real, stall: &StallParams) -> Option<StallKind> {
-        if self.short_steps >= stall.step_count {
+        if self.short_steps >= stall.step_count as Real {
             return Some(StallKind::ShortSteps);
         }
-        let free_flight = free_step * stall.window_steps as Real;
-        if self.history.len() == stall.window_steps + 1
-            && let Some(&(old, old_rho_g)) = self.history.front()
-            && position.distance(old) < stall.window_distance * free_flight
-            && old_rho_g - rho_g < stall.window_progress * free_flight
+        let old = self.history.front()?;
+        let age = self.clock - old.at;
+        let free_flight = free_step * age;
+        if age >= stall.window_steps as Real
+            && position.distance(old.position) < stall.window_distance * free_flight
+            && old.rho_g - rho_g < stall.window_progress * free_flight
         {
             return Some(StallKind::Window);
         }
@@ -215,7 +280,7 @@ mod tests {
                 let mut m = EscapeMemory::new(seed, 0);
                 (0..500).find_map(|_| {
                     let (push, new) =
-                        m.update(Vec3::new(0.0, 0.0, 1.5), goal, 0.1, &stall, &escape, surfaces.iter().copied());
+                        m.update(Vec3::new(0.0, 0.0, 1.5), goal, 0.1, 1.0, &stall, &escape, surfaces.iter().copied());
                     new.then_some(push / escape.gain)
                 })
             };
@@ -263,7 +328,7 @@ mod tests {
         let mut pushes = 0;
         let mut started = 0;
         for _ in 0..1000 {
-            let (push, new) = m.update(Vec3::ZERO, goal, 0.1, &stall, &escape, []);
+            let (push, new) = m.update(Vec3::ZERO, goal, 0.1, 1.0, &stall, &escape, []);
             started += usize::from(new);
             if push != Vec3::ZERO {
                 pushes += 1;
@@ -282,7 +347,7 @@ mod tests {
         let mut m = EscapeMemory::new(1, 0);
         let goal = Vec3::new(0.5, 0.0, 0.0);
         for _ in 0..500 {
-            let (push, new) = m.update(Vec3::ZERO, goal, 0.1, &stall, &escape, []);
+            let (push, new) = m.update(Vec3::ZERO, goal, 0.1, 1.0, &stall, &escape, []);
             assert!(!new && push == Vec3::ZERO);
         }
     }
@@ -295,9 +360,39 @@ mod tests {
         for k in 0..2000 {
             // Slow but steady: a tenth of the free step, all of it toward the goal.
             let p = Vec3::new(f64::from(k) * 0.01, 0.0, 0.0);
-            let (_, new) = m.update(p, goal, 0.1, &stall, &escape, []);
+            let (_, new) = m.update(p, goal, 0.1, 1.0, &stall, &escape, []);
             assert!(!new, "fired at step {k}");
         }
+    }
+
+    /// Issue 16: the detector's windows are times, so a loop that calls it four times as often
+    /// (each update a quarter of `dt` after the last) declares the same stalls after the same
+    /// time, not after the same number of calls.
+    #[test]
+    fn stall_windows_are_times_whatever_the_call_rate() {
+        let (stall, escape) = params();
+        let goal = Vec3::new(100.0, 0.0, 0.0);
+        // The time (steps of dt) of the first escape of a drone held still, and of one that
+        // chatters with steps far above epsilon (only the window test can fire), at `rate`
+        // updates per dt.
+        let first_escape = |rate: u32, chatter: bool| {
+            let mut m = EscapeMemory::new(1, 0);
+            let steps = 1.0 / f64::from(rate);
+            (0..100_000u32)
+                .find(|&k| {
+                    let side = if chatter && (k / rate) % 2 == 0 { 0.05 } else { -0.05 };
+                    let p = Vec3::new(if chatter { side } else { 0.0 }, 0.0, 0.0);
+                    m.update(p, goal, 0.1, steps, &stall, &escape, []).1
+                })
+                .map(|k| f64::from(k) * steps)
+                .unwrap()
+        };
+        for chatter in [false, true] {
+            let (nominal, fast) = (first_escape(1, chatter), first_escape(4, chatter));
+            assert!((fast - nominal).abs() <= 1.0, "chatter {chatter}: {nominal} steps of time vs {fast}");
+        }
+        assert_eq!(first_escape(1, false), stall.step_count as f64, "the short-step test, at the nominal rate");
+        assert_eq!(first_escape(1, true), stall.window_steps as f64, "the window test, at the nominal rate");
     }
 
     #[test]
@@ -307,7 +402,7 @@ mod tests {
         let goal = Vec3::new(100.0, 0.0, 0.0);
         let fired = (0..200).any(|k| {
             let p = Vec3::new(if k % 2 == 0 { 0.05 } else { -0.05 }, 0.0, 0.0);
-            m.update(p, goal, 0.1, &stall, &escape, []).1
+            m.update(p, goal, 0.1, 1.0, &stall, &escape, []).1
         });
         assert!(fired);
     }

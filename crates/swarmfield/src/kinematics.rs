@@ -13,8 +13,15 @@
 //!
 //! Steps 1-4 are what the online [`crate::Planner`] returns as a velocity command; step 5 is
 //! the batch simulation's vehicle (a user's autopilot in the online case).
+//!
+//! Each drone has its own `v_max` and `a_max` ([`crate::DroneLimits`]); `dt` is the planner's.
+//! A force that is not finite (which validated parameters and states cannot produce) is read as
+//! zero here so that the command stays finite, and the planner refuses the step
+//! ([`crate::Planner::command`] returns an error naming the drone): a drone never brakes on a
+//! NaN without a diagnostic.
 
 use crate::math::{Real, Vec3, clamp_length, unit_or};
+use crate::params::DroneLimits;
 
 /// Limits of the point-mass model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +35,19 @@ pub struct Kinematics {
 }
 
 impl Kinematics {
+    /// The limits of a drone with `limits`, stepped every `dt` seconds.
+    ///
+    /// ```
+    /// use swarmfield::kinematics::Kinematics;
+    /// use swarmfield::PlannerParams;
+    /// let k = Kinematics::for_drone(0.05, &PlannerParams::default().drone_limits());
+    /// assert_eq!(k, Kinematics { dt: 0.05, max_speed: 2.0, max_accel: 6.0 });
+    /// ```
+    #[must_use]
+    pub fn for_drone(dt: Real, limits: &DroneLimits) -> Self {
+        Self { dt, max_speed: limits.max_speed, max_accel: limits.max_accel }
+    }
+
     /// The velocity for the next step, from the force, the current velocity and the offset to
     /// the goal (`goal - position`).
     ///

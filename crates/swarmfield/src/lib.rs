@@ -50,9 +50,14 @@ pub mod sim;
 pub mod spatial;
 pub mod timing;
 
+/// The vector library of the API, re-exported so that users name the very version the crate
+/// uses (`swarmfield::glam::DVec3` is [`Vec3`]) without pinning it themselves.
+pub use glam;
+
 pub use error::{Error, Problem, Result};
-pub use params::{Method, PlannerParams};
-pub use planner::Planner;
+pub use math::{Real, Vec3};
+pub use params::{DroneLimits, Method, PlannerParams};
+pub use planner::{Command, Planner, TrackedObstacle};
 pub use report::{DroneReport, RunReport, SlotReport};
 pub use scenario::Scenario;
 pub use sim::{PlanOutcome, SimOptions, Simulation, TerminationReason, plan};

@@ -153,7 +153,50 @@ pub struct PlannerParams {
     pub shortcut_buffer: Real,
 }
 
+/// One drone's own limits. By default every drone has the planner's
+/// ([`PlannerParams::drone_limits`]); a `[[drones]]` entry may set its own `safety_radius`,
+/// `max_speed` and `max_accel`, and so may [`crate::Planner::add_drone`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DroneLimits {
+    /// Safety radius (world units): the drone is a ball of this radius.
+    pub safety_radius: Real,
+    /// Speed limit (world units per second).
+    pub max_speed: Real,
+    /// Acceleration limit (world units per second squared).
+    pub max_accel: Real,
+}
+
 impl PlannerParams {
+    /// The limits every drone has unless it sets its own.
+    ///
+    /// ```
+    /// use swarmfield::PlannerParams;
+    /// assert_eq!(PlannerParams::default().drone_limits().max_speed, 2.0);
+    /// ```
+    #[must_use]
+    pub fn drone_limits(&self) -> DroneLimits {
+        DroneLimits { safety_radius: self.safety_radius, max_speed: self.max_speed, max_accel: self.max_accel }
+    }
+
+    /// The safety filter's limits for a drone with `limits`, or `None` when the filter is off.
+    ///
+    /// ```
+    /// use swarmfield::{DroneLimits, PlannerParams};
+    /// let small = DroneLimits { safety_radius: 0.2, max_speed: 1.0, max_accel: 3.0 };
+    /// let l = PlannerParams::default().safety_limits_for(&small).unwrap();
+    /// assert_eq!((l.safety_radius, l.max_speed, l.dt), (0.2, 1.0, 0.05));
+    /// ```
+    #[must_use]
+    pub fn safety_limits_for(&self, limits: &DroneLimits) -> Option<SafetyLimits> {
+        (self.safety == SafetyMode::Filter).then_some(SafetyLimits {
+            dt: self.dt,
+            max_speed: limits.max_speed,
+            max_accel: limits.max_accel,
+            safety_radius: limits.safety_radius,
+            margin: crate::safety::ROUNDING_MARGIN,
+        })
+    }
+
     /// The safety filter's limits, or `None` when the filter is off.
     ///
     /// ```
@@ -164,13 +207,7 @@ impl PlannerParams {
     /// ```
     #[must_use]
     pub fn safety_limits(&self) -> Option<SafetyLimits> {
-        (self.safety == SafetyMode::Filter).then_some(SafetyLimits {
-            dt: self.dt,
-            max_speed: self.max_speed,
-            max_accel: self.max_accel,
-            safety_radius: self.safety_radius,
-            margin: crate::safety::ROUNDING_MARGIN,
-        })
+        self.safety_limits_for(&self.drone_limits())
     }
 }
 

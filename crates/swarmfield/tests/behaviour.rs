@@ -186,6 +186,7 @@ fn random_scene(seed: u64) -> Option<Scenario> {
                 id: None,
                 start: Some([0.0, -6.0 + 4.0 * i as f64, rng.range(1.0, 5.0)]),
                 goal: Some([rng.range(18.0, 22.0), -6.0 + 4.0 * i as f64 + rng.range(-1.0, 1.0), rng.range(1.0, 5.0)]),
+                ..DroneFile::default()
             })
             .collect(),
         ..ScenarioFile::default()

@@ -23,12 +23,14 @@ fn online_loop(mut planner: Planner, s: &Scenario) -> Vec<(Vec<Vec3>, Vec<Vec3>)
     let mut commands = Vec::new();
     let done = |x: &[Vec3]| x.iter().zip(&s.drones).all(|(p, d)| p.distance(d.goal) <= s.params.goal_tolerance);
     let mut step = 0;
+    let mut t = 0.0;
     while !done(&x) && step < s.params.max_steps {
-        planner.command(&x, &v, &mut commands).unwrap();
-        for ((p, vel), &c) in x.iter_mut().zip(&mut v).zip(&commands) {
-            *vel = c;
-            *p += c * dt;
+        planner.command(t, &x, &v, &mut commands).unwrap();
+        for ((p, vel), c) in x.iter_mut().zip(&mut v).zip(&commands) {
+            *vel = c.velocity;
+            *p += c.velocity * dt;
         }
+        t += dt;
         step += 1;
         frames.push((x.clone(), v.clone()));
     }
@@ -226,9 +228,10 @@ fn online_api_rejects_bad_parts_naming_the_field() {
     let mut with_ball = Planner::from_parts(vec![Vec3::X * 5.0], Vec::new(), p, 1).unwrap();
     with_ball.set_obstacles(vec![ball]).unwrap();
     let mut c2 = Vec::new();
-    with_ball.command(&[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c2).unwrap();
+    with_ball.command(0.0, &[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c2).unwrap();
     let mut without = Planner::from_parts(vec![Vec3::X * 5.0], Vec::new(), p, 1).unwrap();
     let mut c3 = Vec::new();
-    without.command(&[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c3).unwrap();
-    assert!(c2[0].x < c3[0].x, "the obstacle ahead slows the drone: {} vs {}", c2[0].x, c3[0].x);
+    without.command(0.0, &[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c3).unwrap();
+    let (with, free) = (c2[0].velocity.x, c3[0].velocity.x);
+    assert!(with < free, "the obstacle ahead slows the drone: {with} vs {free}");
 }

@@ -28,13 +28,14 @@ fn a_drone_on_its_goal_steps_aside_for_a_moving_sphere() {
     let mut v = vec![Vec3::ZERO; x.len()];
     let mut cmd = Vec::new();
     let mut min_clear = f64::INFINITY;
-    for _ in 0..500 {
-        planner.command(&x, &v, &mut cmd).unwrap();
-        v.copy_from_slice(&cmd);
-        for (p, c) in x.iter_mut().zip(&cmd) {
-            *p += *c * s.params.dt;
+    for k in 0..500 {
+        let t = f64::from(k) * s.params.dt;
+        planner.command(t, &x, &v, &mut cmd).unwrap();
+        for ((p, vel), c) in x.iter_mut().zip(&mut v).zip(&cmd) {
+            *vel = c.velocity;
+            *p += c.velocity * s.params.dt;
         }
-        let shape = s.obstacles[0].shape_at(planner.time_s());
+        let shape = s.obstacles[0].shape_at(t + s.params.dt);
         min_clear = min_clear.min(shape.distance(x[0]).distance - s.params.safety_radius);
     }
     assert!(min_clear > 0.0, "drone hit the moving sphere: clearance {min_clear}");

@@ -22,7 +22,7 @@ fn sphere(center: Vec3, radius: f64) -> Obstacle {
 }
 
 fn drone(i: usize, start: Vec3, goal: Vec3) -> Drone {
-    Drone { id: format!("d{i}"), start, goal }
+    Drone { id: format!("d{i}"), start, goal, limits: PlannerParams::default().drone_limits() }
 }
 
 fn scenario(obstacles: Vec<Obstacle>, drones: Vec<Drone>, max_steps: usize) -> Scenario {
@@ -239,7 +239,12 @@ fn any_scenario() -> impl Strategy<Value = Scenario> {
             params,
             obstacles: obstacles.into_iter().map(|(c, r)| sphere(c, r)).collect(),
             world: World::default(),
-            drones: drones.into_iter().enumerate().map(|(i, (s, g))| drone(i, s, g)).collect(),
+            // Each drone has the scene's limits, as validation gives a drone without its own.
+            drones: drones
+                .into_iter()
+                .enumerate()
+                .map(|(i, (s, g))| Drone { limits: params.drone_limits(), ..drone(i, s, g) })
+                .collect(),
             formation: None,
         }
     })

@@ -134,7 +134,7 @@ impl SyntheticSwarm {
                 let mut rng = DroneRng::new(self.seed, i);
                 let mut j = || (2.0 * rng.uniform() - 1.0) * jitter;
                 let start = Vec3::new(x as Real * a + j(), y as Real * a + j(), z as Real * a + j());
-                Drone { id: format!("d{i}"), start, goal: start + travel }
+                Drone { id: format!("d{i}"), start, goal: start + travel, limits: params.drone_limits() }
             })
             .collect();
         let obstacles = self.place_obstacles(&drones, a, side, r_safe)?;

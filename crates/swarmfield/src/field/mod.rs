@@ -92,18 +92,42 @@ impl FieldParams {
         RepulsiveSource { clearance: d.distance - self.safety_radius, normal: d.normal, gain: self.obstacle_gain }
     }
 
-    /// The repulsive source drone `k` at `p_k` presents to drone `i` at `p_i`.
+    /// The repulsive source drone `k` at `p_k` presents to drone `i` at `p_i`, both of the
+    /// safety radius of these parameters.
     ///
     /// Coincident drones are separated along `-z` for the lower index and `+z` for the higher.
     #[must_use]
     pub fn drone_source(&self, i: usize, p_i: Vec3, k: usize, p_k: Vec3) -> RepulsiveSource {
+        self.drone_source_of(i, p_i, k, p_k, self.safety_radius)
+    }
+
+    /// The repulsive source drone `k` at `p_k`, of safety radius `radius_k`, presents to drone
+    /// `i` at `p_i` (of the safety radius of these parameters): the clearance is
+    /// `|p_i - p_k| - (r_i + r_k)`.
+    ///
+    /// ```
+    /// use swarmfield::field::FieldParams;
+    /// use swarmfield::math::Vec3;
+    /// use swarmfield::PlannerParams;
+    /// let field = FieldParams::from_params(&PlannerParams::default()).with_radius(0.3);
+    /// let s = field.drone_source_of(0, Vec3::ZERO, 1, Vec3::X * 2.0, 0.7);
+    /// assert!((s.clearance - 1.0).abs() < 1e-12 && s.normal == -Vec3::X);
+    /// ```
+    #[must_use]
+    pub fn drone_source_of(&self, i: usize, p_i: Vec3, k: usize, p_k: Vec3, radius_k: Real) -> RepulsiveSource {
         let offset = p_i - p_k;
         let fallback = if i < k { -Vec3::Z } else { Vec3::Z };
         RepulsiveSource {
-            clearance: offset.length() - 2.0 * self.safety_radius,
+            clearance: offset.length() - (self.safety_radius + radius_k),
             normal: unit_or(offset, fallback),
             gain: self.drone_gain,
         }
+    }
+
+    /// These parameters for a drone of safety radius `radius`.
+    #[must_use]
+    pub fn with_radius(self, radius: Real) -> Self {
+        Self { safety_radius: radius, ..self }
     }
 
     /// Total APF force on a drone at `p` with goal `goal`, from the given repulsive sources.

@@ -376,6 +376,7 @@ impl Scene {
                     id: Some(format!("d{}", i + 1)),
                     start: Some(round(*s)),
                     goal: Some(round(*g)),
+                    ..DroneFile::default()
                 })
                 .collect(),
             ..ScenarioFile::default()

@@ -52,6 +52,11 @@ impl MovingSnapshot {
         }));
     }
 
+    /// Appends states (the planner's tracked obstacles) after the scenario's moving ones.
+    pub fn extend(&mut self, states: impl IntoIterator<Item = MovingState>) {
+        self.states.extend(states);
+    }
+
     /// The moving obstacles' states, in scenario order.
     #[must_use]
     pub fn states(&self) -> &[MovingState] {

@@ -1,10 +1,28 @@
-//! The online planner: given the swarm's current positions and velocities, the velocity command
-//! of every drone for the next step.
+//! The online planner: given the swarm's positions and velocities measured at a time, the
+//! command of every drone for the next interval.
 //!
-//! This is the whole method of one step (field, stall detection, escape, kinematic limits);
-//! the batch [`crate::Simulation`] is a loop over [`Planner::command`] and an integrator, so a
-//! user who calls it from their own control loop (a ROS node, a flight controller's offboard
-//! loop) gets exactly the batch behaviour.
+//! This is the whole method of one step (field, stall detection, escape, kinematic limits,
+//! safety filter); the batch [`crate::Simulation`] is a loop over [`Planner::command`] and an
+//! integrator, so a user who calls it from their own control loop (a ROS node, a flight
+//! controller's offboard loop) gets exactly the batch behaviour.
+//!
+//! **Time.** [`Planner::command`] takes the time of the measurement (s, on the scenario's clock:
+//! moving obstacles and a moving formation are placed there). The intervals between calls may
+//! vary: the stall detector's windows, an escape's length and the blocked watch are times
+//! ([`crate::escape`]), not counts of calls. Each command is planned to be held for at most
+//! `dt`, the planner's step: the acceleration limit allows `a_max dt` of change per command, the
+//! arrival limit and the safety filter's stopping argument assume the next command comes within
+//! `dt`. Choose `dt` as the longest interval your loop may take. An interval within `1e-12`
+//! (relative to the clock) of `dt` counts as exactly `dt`, so a loop that adds `dt` to its clock,
+//! or computes `k dt`, reproduces the batch run bit for bit.
+//!
+//! **The roster.** Drones have ids ([`Planner::ids`]; the slices given to and returned by
+//! [`Planner::command`] are in that order), goals and their own limits ([`DroneLimits`]); goals
+//! change with [`Planner::set_goals`], drones join and leave with [`Planner::add_drone`] and
+//! [`Planner::remove_drone`]. Obstacles measured by a sensor are tracked by id
+//! ([`Planner::track_obstacle`], [`Planner::update_obstacle`], [`Planner::remove_obstacle`]):
+//! each is a shape measured at a time with a velocity, flown among as a moving obstacle
+//! extrapolated at that velocity, without touching the static obstacles' index.
 //!
 //! Every drone's command depends only on the positions given at the start of the step and on
 //! that drone's own memory, so the drones are processed in parallel with identical results on
@@ -18,28 +36,44 @@
 //!
 //! The parts, one file each: the per-drone passes of a step (`step.rs`: sources, field, escape,
 //! kinematics), the clock and what depends on it (`schedule.rs`: moving obstacles, a moving
-//! formation's goals) and the checks of what a caller hands over without a scenario file
+//! formation's goals), the drones' ids and limits (`roster.rs`), the tracked obstacles
+//! (`tracked.rs`) and the checks of what a caller hands over without a scenario file
 //! (`checks.rs`).
 
 mod checks;
+mod roster;
 mod schedule;
 mod step;
 #[cfg(test)]
 mod tests;
+mod tracked;
 
 pub use step::PARALLEL_MIN_DRONES;
+pub use tracked::TrackedObstacle;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::field::FieldParams;
 use crate::formation::Formation;
-use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{Obstacle, Obstacles};
-use crate::params::PlannerParams;
+use crate::params::{DroneLimits, PlannerParams};
 use crate::scenario::Scenario;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex};
+use roster::Roster;
 use schedule::Schedule;
-use step::{DroneMemory, GatherReach, Neighbours, StepContext};
+use step::{DroneMemory, Neighbours, StepContext};
+use tracked::Tracked;
+
+/// One drone's command for the next interval.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command {
+    /// The velocity to fly (world units / s): the setpoint for the next interval.
+    pub velocity: Vec3,
+    /// The acceleration feed-forward (world units / s^2): `(velocity - v) / dt` from the
+    /// measured velocity `v`, what reaches the setpoint over one step (`|a| <= a_max` whenever
+    /// the measured speed is within `v_max`).
+    pub acceleration: Vec3,
+}
 
 /// An escape manoeuvre that started.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -69,10 +103,11 @@ pub struct EscapeEvent {
 /// let mut positions = vec![Vec3::ZERO];
 /// let mut velocities = vec![Vec3::ZERO];
 /// let mut commands = Vec::new();
-/// for _ in 0..400 {
-///     planner.command(&positions, &velocities, &mut commands).unwrap();
-///     velocities.copy_from_slice(&commands);
-///     positions[0] += commands[0] * scenario.params.dt;
+/// let dt = scenario.params.dt;
+/// for k in 0..400 {
+///     planner.command(k as f64 * dt, &positions, &velocities, &mut commands).unwrap();
+///     velocities[0] = commands[0].velocity;
+///     positions[0] += commands[0].velocity * dt;
 /// }
 /// assert!(positions[0].distance(Vec3::new(10.0, 0.0, 0.0)) < 0.1);
 /// ```
@@ -80,9 +115,10 @@ pub struct EscapeEvent {
 pub struct Planner {
     params: PlannerParams,
     field: FieldParams,
-    kinematics: Kinematics,
     obstacles: Obstacles,
     goals: Vec<Vec3>,
+    /// The drones' ids and limits.
+    roster: Roster,
     /// What each drone carries from step to step.
     drones: Vec<DroneMemory>,
     events: Vec<EscapeEvent>,
@@ -92,10 +128,15 @@ pub struct Planner {
     lists: NeighbourLists,
     interactions: Interactions,
     filter_stats: FilterStats,
-    /// Clearances within which each step gathers obstacles and drones.
-    reach: GatherReach,
     schedule: Schedule,
+    /// Obstacles measured by the caller, by id.
+    tracked: Tracked,
+    /// The time of the last command (s).
+    last_command_s: Option<Real>,
 }
+
+/// Intervals within this much (relative to the clock, at least to `dt`) of `dt` count as `dt`.
+const NOMINAL_INTERVAL_TOLERANCE: Real = 1e-12;
 
 /// How long a drone must be held by the safety filter, without progress, to count as blocked (s).
 pub const BLOCKED_WINDOW_S: Real = 10.0;
@@ -123,9 +164,9 @@ struct Interactions {
 /// What a planner is built from, whichever way it is made.
 struct Parts {
     goals: Vec<Vec3>,
+    roster: Roster,
     obstacles: Vec<Obstacle>,
     params: PlannerParams,
-    seed: u64,
     formation: Option<Formation>,
     index: IndexKind,
 }
@@ -150,70 +191,85 @@ impl Planner {
     pub fn with_index(scenario: &Scenario, index: IndexKind) -> Self {
         Self::build(Parts {
             goals: scenario.drones.iter().map(|d| d.goal).collect(),
+            roster: Roster::new(
+                scenario.seed,
+                scenario.drones.iter().map(|d| d.id.clone()).collect(),
+                scenario.drones.iter().map(|d| d.limits).collect(),
+            ),
             obstacles: scenario.obstacles_and_surfaces(),
             params: scenario.params,
-            seed: scenario.seed,
             formation: scenario.formation.clone(),
             index,
         })
     }
 
     /// A planner for drones with these `goals` among `obstacles`, with `params` and the `seed`
-    /// of the escape directions. Drone `i` of every later [`Planner::command`] call is the drone
-    /// of `goals[i]`. Gives exactly the same commands as [`Planner::new`] on a scenario with
-    /// the same goals, obstacles (a scenario's [`Scenario::obstacles_and_surfaces`], its world's
-    /// planes included), parameters and seed.
+    /// of the escape directions. The drones are `d1`, `d2`, ... in the order of `goals`, each
+    /// with the planner's limits ([`PlannerParams::drone_limits`]); drone `i` of every later
+    /// [`Planner::command`] call is the drone of `goals[i]`. Gives exactly the same commands as
+    /// [`Planner::new`] on a scenario with the same goals, obstacles (a scenario's
+    /// [`Scenario::obstacles_and_surfaces`], its world's planes included), parameters and seed.
     ///
     /// ```
-    /// use swarmfield::{Planner, PlannerParams};
-    /// use swarmfield::math::Vec3;
+    /// use swarmfield::{Planner, PlannerParams, Vec3};
     /// let mut planner = Planner::from_parts(vec![Vec3::X * 5.0], Vec::new(), PlannerParams::default(), 7).unwrap();
     /// let mut commands = Vec::new();
-    /// planner.command(&[Vec3::ZERO], &[Vec3::ZERO], &mut commands).unwrap();
-    /// assert!(commands[0].x > 0.0);
+    /// planner.command(0.0, &[Vec3::ZERO], &[Vec3::ZERO], &mut commands).unwrap();
+    /// assert!(commands[0].velocity.x > 0.0 && commands[0].acceleration.x > 0.0);
+    /// // The scenario rules apply: a negative gain is refused, naming the key and the rule.
+    /// let bad = PlannerParams { obstacle_gain: -1.0, ..PlannerParams::default() };
+    /// let err = Planner::from_parts(vec![Vec3::X], Vec::new(), bad, 7).unwrap_err();
+    /// assert!(err.to_string().contains("planner.obstacle_gain = -1: must be > 0"));
     /// ```
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a non-finite goal or obstacle, or a limit that is not
-    /// finite and positive (`dt`, `max_speed`, `max_accel`, `safety_radius`,
-    /// `influence_distance`, `goal_tolerance`). The full rules are those of scenario files.
+    /// [`crate::Error::Invalid`] listing every problem: the parameters under the rules of a
+    /// scenario file's `[planner]` table (the same keys and messages, `planner.dt` and so on),
+    /// goals (`goals[i]`) and obstacles (`obstacles[j]`) that are not finite, beyond
+    /// [`crate::scenario::MAX_MAGNITUDE`] or of a size that is not positive.
     pub fn from_parts(goals: Vec<Vec3>, obstacles: Vec<Obstacle>, params: PlannerParams, seed: u64) -> Result<Self> {
         checks::check_parts(&goals, &obstacles, &params)?;
-        Ok(Self::build(Parts { goals, obstacles, params, seed, formation: None, index: IndexKind::default() }))
+        let n = goals.len();
+        let roster = Roster::new(seed, (1..=n).map(|i| format!("d{i}")).collect(), vec![params.drone_limits(); n]);
+        Ok(Self::build(Parts { goals, roster, obstacles, params, formation: None, index: IndexKind::default() }))
     }
 
     /// The one constructor: every way of making a planner ends here, at time zero.
     fn build(parts: Parts) -> Self {
-        let Parts { goals, obstacles, params, seed, formation, index } = parts;
+        let Parts { goals, roster, obstacles, params, formation, index } = parts;
         let obstacles = Obstacles::new(obstacles);
         let mut planner = Self {
             obstacle_index: obstacle_index(index, obstacles.static_obstacles()),
-            lists: drone_lists(&params),
-            drones: (0..goals.len()).map(|i| DroneMemory::new(seed, i)).collect(),
+            lists: drone_lists(&params, roster.limits()),
+            drones: (0..goals.len()).map(|i| roster.memory(i)).collect(),
             interactions: Interactions::default(),
             filter_stats: FilterStats::default(),
-            reach: step::gather_reach(&params),
             field: FieldParams::from_params(&params),
-            kinematics: Kinematics { dt: params.dt, max_speed: params.max_speed, max_accel: params.max_accel },
             params,
             index,
             obstacles,
             goals,
+            roster,
             events: Vec::new(),
             step: 0,
             schedule: Schedule::new(formation),
+            tracked: Tracked::default(),
+            last_command_s: None,
         };
         planner.set_time(0.0);
         planner
     }
 
-    /// Sets the planner clock (s) and evaluates what depends on it: the moving obstacles'
-    /// shapes and a moving formation's goals. [`Planner::command`] advances the clock by `dt`.
+    /// Sets the planner clock (s) and evaluates what depends on it: the moving and tracked
+    /// obstacles' shapes and a moving formation's goals. [`Planner::command`] sets it to the
+    /// time of its measurement.
     pub fn set_time(&mut self, t: Real) {
         self.schedule.set_time(t, &self.obstacles, &mut self.goals);
+        self.tracked.place(self.schedule.time_s, &mut self.schedule.moving_now);
     }
 
-    /// The planner clock (s).
+    /// The planner clock (s): the time of the last command's measurement (or of
+    /// [`Planner::set_time`]).
     #[must_use]
     pub fn time_s(&self) -> Real {
         self.schedule.time_s
@@ -254,6 +310,30 @@ impl Planner {
     #[must_use]
     pub fn goals(&self) -> &[Vec3] {
         &self.goals
+    }
+
+    /// The drones' ids, in the order of every slice the planner takes and gives.
+    #[must_use]
+    pub fn ids(&self) -> &[String] {
+        self.roster.ids()
+    }
+
+    /// Each drone's own limits, in [`Planner::ids`] order.
+    #[must_use]
+    pub fn limits(&self) -> &[DroneLimits] {
+        self.roster.limits()
+    }
+
+    /// The number of drones.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.goals.len()
+    }
+
+    /// Whether the planner has no drone.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.goals.is_empty()
     }
 
     /// The static obstacles (see [`Planner::all_obstacles`] and [`Planner::moving_obstacles`]);
@@ -306,17 +386,49 @@ impl Planner {
         &self.events
     }
 
-    /// Computes every drone's velocity command for the next step into `commands` (resized to
-    /// the number of drones), from the measured `positions` and `velocities`.
+    /// Computes every drone's command for the next interval into `commands` (resized to the
+    /// number of drones), from the `positions` and `velocities` measured at `time_s` (seconds on
+    /// the scenario's clock, later than the previous command's; see the module docs for what
+    /// varying intervals do). The planner's clock is then `time_s`.
+    ///
+    /// ```
+    /// use swarmfield::{Planner, PlannerParams, Vec3};
+    /// let mut planner = Planner::from_parts(vec![Vec3::X * 9.0], Vec::new(), PlannerParams::default(), 7).unwrap();
+    /// let (mut x, mut v, mut out) = (vec![Vec3::ZERO], vec![Vec3::ZERO], Vec::new());
+    /// // A loop that ticks at 30 to 70 ms; the planner's dt is 50 ms.
+    /// let mut t = 0.0;
+    /// for k in 0..400 {
+    ///     planner.command(t, &x, &v, &mut out).unwrap();
+    ///     let h = 0.03 + 0.04 * ((k * 7) % 11) as f64 / 10.0;
+    ///     v[0] = out[0].velocity;
+    ///     x[0] += v[0] * h;
+    ///     t += h;
+    /// }
+    /// assert!(x[0].distance(Vec3::X * 9.0) < 0.1);
+    /// // Time must move forward.
+    /// assert!(planner.command(t - 1.0, &x, &v, &mut out).is_err());
+    /// ```
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] when the slices do not have one entry per drone or
-    /// hold a non-finite value.
-    pub fn command(&mut self, positions: &[Vec3], velocities: &[Vec3], commands: &mut Vec<Vec3>) -> Result<()> {
+    /// [`crate::Error::InvalidParameter`] when `time_s` is not finite or not later than the
+    /// previous command's, when the slices do not have one entry per drone or hold a value that
+    /// is not finite or beyond [`crate::scenario::MAX_MAGNITUDE`], and when the field's force on
+    /// a drone is not finite (it names the drone; the drone's memory then holds that step).
+    pub fn command(
+        &mut self,
+        time_s: Real,
+        positions: &[Vec3],
+        velocities: &[Vec3],
+        commands: &mut Vec<Command>,
+    ) -> Result<()> {
         let n = self.goals.len();
+        let steps = self.interval_steps(time_s)?;
         checks::check_state(n, positions, velocities)?;
-        commands.clear();
-        commands.resize(n, Vec3::ZERO);
+        if time_s != self.schedule.time_s {
+            self.set_time(time_s);
+        }
+        self.last_command_s = Some(time_s);
+        let mut velocity_commands = vec![Vec3::ZERO; n];
         self.schedule.depart_when_formed(positions, &self.goals, self.params.goal_tolerance);
         let neighbours = match self.index {
             IndexKind::Grid => {
@@ -328,29 +440,30 @@ impl Planner {
         let ctx = StepContext {
             params: &self.params,
             field: &self.field,
-            kinematics: &self.kinematics,
             obstacles: self.obstacles.static_obstacles(),
             neighbours,
             goals: &self.goals,
+            limits: self.roster.limits(),
+            max_radius: self.roster.max_radius(),
             moving: &self.schedule.moving_now,
             positions,
             velocities,
-            safety: self.params.safety_limits(),
-            reach: self.reach,
+            steps,
         };
-        ctx.command_all(commands, &mut self.drones);
-        let settled = ctx.settle(commands, &mut self.drones);
+        ctx.command_all(&mut velocity_commands, &mut self.drones);
+        let settled = ctx.settle(&mut velocity_commands, &mut self.drones);
         self.filter_stats.rounds += settled.rounds as u64;
         self.filter_stats.resolved += settled.resolved as u64;
         let tolerance = self.params.goal_tolerance;
-        let (window, progress) = self.blocked_window();
+        let filtering = self.params.safety_limits().is_some();
         for (i, d) in self.drones.iter_mut().enumerate() {
-            if self.params.safety_limits().is_some() {
+            if filtering {
+                let (window, progress) = blocked_window(&self.params, &self.roster.limits()[i]);
                 let f = &mut d.filter;
                 f.interventions += u32::from(f.result.changed);
                 self.filter_stats.strained += u64::from(f.result.strained);
                 let rho_g = positions[i].distance(self.goals[i]);
-                f.blocked.observe(f.result.changed && rho_g > tolerance, rho_g, window, progress);
+                f.blocked.observe(f.result.changed && rho_g > tolerance, rho_g, steps, window, progress);
             }
             self.interactions.obstacles += u64::from(d.sources.obstacles);
             self.interactions.drones += u64::from(d.sources.drones);
@@ -366,17 +479,44 @@ impl Planner {
             }
         }
         self.step += 1;
-        self.set_time(self.schedule.time_s + self.params.dt);
+        if let Some(i) = self.drones.iter().position(|d| d.non_finite_force) {
+            return Err(Error::InvalidParameter {
+                field: format!("drones[{i}] ({})", self.roster.ids()[i]),
+                value: "a force that is not finite".into(),
+                rule: "the field must be finite: the parameters or the measured state are outside the validated ranges"
+                    .into(),
+            });
+        }
+        let dt = self.params.dt;
+        commands.clear();
+        commands.extend(
+            velocity_commands
+                .iter()
+                .zip(velocities)
+                .map(|(&velocity, &v)| Command { velocity, acceleration: (velocity - v) / dt }),
+        );
         Ok(())
     }
 
-    /// A blocked drone's window (steps) and the least progress toward its goal (world units)
-    /// that keeps it from being blocked: [`BLOCKED_WINDOW_S`] of steps, and the stall detector's
-    /// `window_progress` of what the drone would fly at full speed in that time.
-    fn blocked_window(&self) -> (u32, Real) {
-        let p = &self.params;
-        let steps = (BLOCKED_WINDOW_S / p.dt).ceil().min(f64::from(u32::MAX)) as u32;
-        (steps.max(1), p.stall.window_progress * p.max_speed * BLOCKED_WINDOW_S)
+    /// The time since the previous command in steps of `dt`: exactly 1 for an interval within
+    /// [`NOMINAL_INTERVAL_TOLERANCE`] of `dt` (and for the first command).
+    fn interval_steps(&self, time_s: Real) -> Result<Real> {
+        let refuse =
+            |rule: String| Error::InvalidParameter { field: "time_s".into(), value: format!("{time_s}"), rule };
+        if !time_s.is_finite() || time_s.abs() > crate::scenario::MAX_MAGNITUDE {
+            return Err(refuse("must be a finite number of seconds, at most 1e9 in magnitude".into()));
+        }
+        let Some(previous) = self.last_command_s else { return Ok(1.0) };
+        let dt = self.params.dt;
+        let interval = time_s - previous;
+        if interval <= 0.0 {
+            return Err(refuse(format!("must be later than the previous command's time ({previous} s)")));
+        }
+        if (interval - dt).abs() <= NOMINAL_INTERVAL_TOLERANCE * time_s.abs().max(dt) {
+            Ok(1.0)
+        } else {
+            Ok(interval / dt)
+        }
     }
 
     /// Steps at which the safety filter changed each drone's command, so far.
@@ -424,6 +564,10 @@ impl Planner {
     /// [`crate::Error::InvalidParameter`] for an obstacle with a non-finite placement or size; the
     /// obstacles in force are then unchanged.
     pub fn set_obstacles(&mut self, obstacles: Vec<Obstacle>) -> Result<()> {
+        self.replace_obstacles(obstacles)
+    }
+
+    fn replace_obstacles(&mut self, obstacles: Vec<Obstacle>) -> Result<()> {
         checks::check_obstacles(&obstacles)?;
         let time = self.schedule.time_s;
         self.obstacles = Obstacles::new(obstacles);
@@ -444,13 +588,33 @@ fn obstacle_index(index: IndexKind, obstacles: &[Obstacle]) -> ObstacleIndex {
     }
 }
 
+/// A blocked drone's window (steps of `dt`) and the least progress toward its goal (world
+/// units) that keeps it from being blocked: [`BLOCKED_WINDOW_S`] of steps, and the stall
+/// detector's `window_progress` of what the drone would fly at its full speed in that time.
+fn blocked_window(params: &PlannerParams, limits: &DroneLimits) -> (Real, Real) {
+    let steps = (BLOCKED_WINDOW_S / params.dt).ceil().min(f64::from(u32::MAX));
+    (steps.max(1.0), params.stall.window_progress * limits.max_speed * BLOCKED_WINDOW_S)
+}
+
 /// Neighbour lists of radius `R + 2 r_safe + 2 v_max dt`, where `R` is the drone clearance the
-/// step gathers (`rho0`, or the safety filter's reach where that is larger): the planner needs
-/// `R + 2 r_safe` (the centre distance at clearance `R`), the simulation's metrics the pair reach
-/// `rho0 + 2 r_safe + 2 v_max dt` (same expression as theirs); one list serving both saves a
-/// second rebuild, and a superset never changes a result (every candidate is tested).
-fn drone_lists(params: &PlannerParams) -> NeighbourLists {
-    let max_step = params.max_speed * params.dt;
-    let reach = step::gather_reach(params).drones + 2.0 * params.safety_radius + 2.0 * max_step;
+/// step gathers (`rho0`, or the safety filter's reach where that is larger), `r_safe` and
+/// `v_max` the largest of any drone: the planner needs `R + r_i + r_k` (the centre distance at
+/// clearance `R`), the simulation's metrics the pair reach `rho0 + 2 r_safe + 2 v_max dt` (same
+/// expression as theirs); one list serving both saves a second rebuild, and a superset never
+/// changes a result (every candidate is tested).
+fn drone_lists(params: &PlannerParams, limits: &[DroneLimits]) -> NeighbourLists {
+    let reach = drone_list_radius(params, limits);
     NeighbourLists::new(reach, NEAR_LIST_MARGIN * reach)
+}
+
+/// The radius of [`drone_lists`].
+fn drone_list_radius(params: &PlannerParams, limits: &[DroneLimits]) -> Real {
+    let own = params.drone_limits();
+    let largest = |f: fn(&DroneLimits) -> Real| limits.iter().map(f).fold(f(&own), Real::max);
+    let gathered = limits
+        .iter()
+        .map(|l| step::gather_reach(params, l).drones)
+        .fold(step::gather_reach(params, &own).drones, Real::max);
+    let max_step = largest(|l| l.max_speed) * params.dt;
+    gathered + 2.0 * largest(|l| l.safety_radius) + 2.0 * max_step
 }

@@ -42,6 +42,11 @@ impl Schedule {
         }
     }
 
+    /// Stops following the formation: its goals stay where they are.
+    pub(super) fn release_formation(&mut self) {
+        self.formation = None;
+    }
+
     /// When the leader set off (s).
     pub(super) fn departed_s(&self) -> Option<Real> {
         self.formation.as_ref().and_then(FormationSchedule::departed_s)

@@ -5,10 +5,14 @@
 //! 2. **field**: the APF force of those sources, plus the moving obstacles' repulsion;
 //! 3. **escape**: the stall detector's sideways push (`escape` and `full`), turned along the
 //!    world surfaces among the sources;
-//! 4. **kinematics**: the force read as a desired velocity under the speed, acceleration and
-//!    arrival limits ([`crate::kinematics`]): the field's velocity command;
+//! 4. **kinematics**: the force read as a desired velocity under the drone's own speed,
+//!    acceleration and arrival limits ([`crate::kinematics`]): the field's velocity command;
 //! 5. **safety**: with `safety = "filter"`, the closest command to it that keeps a straight-line
 //!    stop clear of every obstacle, world surface and neighbour in reach ([`crate::safety`]).
+//!
+//! Every pass uses the drone's own limits ([`DroneLimits`]: its safety radius in each clearance,
+//! `|x_i - x_k| - r_i - r_k` between drones, its speed and acceleration in the kinematics and
+//! the filter); with one set of limits for all, each is the plain expression, bit for bit.
 //!
 //! Each drone's passes read only the step's inputs and write only that drone's
 //! [`DroneMemory`], so the drones are processed in any order, on any number of threads, with
@@ -20,7 +24,7 @@ use crate::field::{FieldParams, RepulsiveSource};
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle};
-use crate::params::PlannerParams;
+use crate::params::{DroneLimits, PlannerParams};
 use crate::safety::{Barrier, Filtered, HalfSpace, SafetyLimits, Settled, filter_command, settle_strained};
 use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
@@ -49,6 +53,8 @@ pub(super) struct DroneMemory {
     pub(super) escape_started: bool,
     /// The safety filter's part.
     pub(super) filter: FilterMemory,
+    /// Whether the field's force of the last step was not finite (the step is refused).
+    pub(super) non_finite_force: bool,
 }
 
 /// What the safety filter keeps of a drone.
@@ -64,14 +70,14 @@ pub(super) struct FilterMemory {
     pub(super) blocked: BlockedWatch,
 }
 
-/// Watches for a drone that the filter holds in place: a *window* is `window` steps in a row in
-/// which the filter changed the command of a drone outside its goal tolerance; a drone whose
-/// goal distance fell by less than `progress` over a whole window is blocked until the filter
-/// lets its command through or it arrives.
+/// Watches for a drone that the filter holds in place: a *window* is `window` steps of time
+/// (of `dt`) in a row in which the filter changed the command of a drone outside its goal
+/// tolerance; a drone whose goal distance fell by less than `progress` over a whole window is
+/// blocked until the filter lets its command through or it arrives.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct BlockedWatch {
-    /// Steps of the current window.
-    run: u32,
+    /// Time of the current window (steps of `dt`).
+    run: Real,
     /// Goal distance at the window's start, and the least since.
     start: Real,
     least: Real,
@@ -80,21 +86,21 @@ pub(super) struct BlockedWatch {
 }
 
 impl BlockedWatch {
-    /// Feeds one step: whether the filter changed the command of a drone outside its goal
-    /// tolerance, at goal distance `rho_g`.
-    pub(super) fn observe(&mut self, held: bool, rho_g: Real, window: u32, progress: Real) {
+    /// Feeds one command, `steps` (of `dt`) after the previous one: whether the filter changed
+    /// the command of a drone outside its goal tolerance, at goal distance `rho_g`.
+    pub(super) fn observe(&mut self, held: bool, rho_g: Real, steps: Real, window: Real, progress: Real) {
         if !held {
             *self = Self::default();
             return;
         }
-        if self.run == 0 {
+        if self.run == 0.0 {
             (self.start, self.least) = (rho_g, rho_g);
         }
-        self.run += 1;
+        self.run += steps;
         self.least = self.least.min(rho_g);
         if self.run >= window {
             self.blocked = self.start - self.least < progress;
-            self.run = 0;
+            self.run = 0.0;
         }
     }
 }
@@ -119,6 +125,7 @@ impl DroneMemory {
             sources: SourceCounts::default(),
             escape_started: false,
             filter: FilterMemory::default(),
+            non_finite_force: false,
         }
     }
 }
@@ -135,21 +142,33 @@ pub(super) enum Neighbours<'a> {
 /// Read-only inputs of one step, shared by all drones.
 pub(super) struct StepContext<'a> {
     pub(super) params: &'a PlannerParams,
+    /// The field's parameters (its safety radius is replaced by each drone's own).
     pub(super) field: &'a FieldParams,
-    pub(super) kinematics: &'a Kinematics,
     /// The static obstacles.
     pub(super) obstacles: &'a [Obstacle],
     pub(super) neighbours: Neighbours<'a>,
     pub(super) goals: &'a [Vec3],
+    /// Each drone's own limits.
+    pub(super) limits: &'a [DroneLimits],
+    /// The largest safety radius of any drone.
+    pub(super) max_radius: Real,
     /// Moving obstacles at the current time.
     pub(super) moving: &'a MovingSnapshot,
     pub(super) positions: &'a [Vec3],
     pub(super) velocities: &'a [Vec3],
+    /// Time since the previous command, in steps of `dt` (1 at the nominal rate).
+    pub(super) steps: Real,
+}
+
+/// What a step derives from one drone's limits.
+struct DroneSetup {
+    field: FieldParams,
+    kinematics: Kinematics,
     /// The safety filter's limits (`None`: the filter is off).
-    pub(super) safety: Option<SafetyLimits>,
+    safety: Option<SafetyLimits>,
     /// Clearances within which sources are gathered: `rho0`, or more where the filter reaches
     /// farther ([`gather_reach`]).
-    pub(super) reach: GatherReach,
+    reach: GatherReach,
 }
 
 /// A drone's repulsive sources, each tagged with its obstacle or drone index.
@@ -171,37 +190,54 @@ pub(super) struct GatherReach {
     pub(super) drones: Real,
 }
 
-/// What the field (`rho0`) and the filter need: a static barrier binds within `v_max tau` of
-/// clearance, a reciprocal or committed one within `2 v_max tau` ([`crate::safety`]).
-pub(super) fn gather_reach(params: &PlannerParams) -> GatherReach {
+/// What the field (`rho0`) and the filter of a drone with `limits` need: a static barrier binds
+/// within `v_max tau` of clearance, a reciprocal or committed one within `2 v_max tau`
+/// ([`crate::safety`]).
+pub(super) fn gather_reach(params: &PlannerParams, limits: &DroneLimits) -> GatherReach {
     let rho0 = params.influence_distance;
-    match params.safety_limits() {
+    match params.safety_limits_for(limits) {
         None => GatherReach { obstacles: rho0, drones: rho0 },
         Some(l) => GatherReach { obstacles: rho0.max(l.reach()), drones: rho0.max(2.0 * l.reach()) },
     }
 }
 
 impl StepContext<'_> {
+    /// What drone `i`'s limits make of the step's parameters.
+    fn setup(&self, i: usize) -> DroneSetup {
+        let limits = &self.limits[i];
+        DroneSetup {
+            field: self.field.with_radius(limits.safety_radius),
+            kinematics: Kinematics::for_drone(self.params.dt, limits),
+            safety: self.params.safety_limits_for(limits),
+            reach: gather_reach(self.params, limits),
+        }
+    }
+
     /// Fills `sources` with drone `i`'s repulsive sources within the gather reach (`rho0`
     /// unless the filter needs more): obstacles in index order, then drones in index order (the
     /// tag is the obstacle or drone index); returns the number of obstacle sources.
+    #[cfg(test)]
     pub(super) fn gather_sources(&self, i: usize, near: &mut NearList, sources: &mut Sources) -> usize {
+        self.gather(i, &self.setup(i), near, sources)
+    }
+
+    fn gather(&self, i: usize, setup: &DroneSetup, near: &mut NearList, sources: &mut Sources) -> usize {
         let p = self.positions[i];
-        let reach = self.reach;
+        let (reach, field) = (setup.reach, &setup.field);
         sources.clear();
         let obstacle = |j: usize, sources: &mut Sources| {
-            let s = self.field.obstacle_source(&self.obstacles[j].shape, p);
+            let s = field.obstacle_source(&self.obstacles[j].shape, p);
             if s.clearance <= reach.obstacles {
                 sources.push((j as u32, s));
             }
         };
         // Centre distance beyond which a drone is surely out of reach (a relative margin far
         // above rounding), tested on the squared distance before the source is computed.
-        let cut = (reach.drones + 2.0 * self.field.safety_radius) * (1.0 + 1e-9);
+        let cut = (reach.drones + (field.safety_radius + self.max_radius)) * (1.0 + 1e-9);
         let cut_sq = cut * cut;
         let drone = |k: usize, q: Vec3, sources: &mut Sources| {
             if k != i && p.distance_squared(q) <= cut_sq {
-                let s = self.field.drone_source(i, p, k, q);
+                let s = field.drone_source_of(i, p, k, q, self.limits[k].safety_radius);
                 if s.clearance <= reach.drones {
                     sources.push((k as u32, s));
                 }
@@ -217,7 +253,7 @@ impl StepContext<'_> {
             Neighbours::Indexed { lists, obstacles } => {
                 // Box distance <= surface distance, so every clearance within reach is within
                 // reach + r_safe of the box.
-                let radius = reach.obstacles + self.field.safety_radius;
+                let radius = reach.obstacles + field.safety_radius;
                 for &j in near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius) {
                     obstacle(j as usize, sources);
                 }
@@ -234,35 +270,44 @@ impl StepContext<'_> {
     pub(super) fn drone_command(&self, i: usize, memory: &mut DroneMemory, scratch: &mut Scratch) -> Vec3 {
         let p = self.positions[i];
         let goal = self.goals[i];
+        let setup = self.setup(i);
+        let field = &setup.field;
         let sources = &mut scratch.sources;
-        let obstacle_sources = self.gather_sources(i, &mut memory.near, sources);
-        let rho0 = self.field.influence_distance;
+        let obstacle_sources = self.gather(i, &setup, &mut memory.near, sources);
+        let rho0 = field.influence_distance;
         let within = |s: &&(u32, RepulsiveSource)| s.1.clearance <= rho0;
         memory.sources = SourceCounts {
             obstacles: sources[..obstacle_sources].iter().filter(within).count() as u32,
             drones: sources[obstacle_sources..].iter().filter(within).count() as u32,
         };
-        let mut force = self.field.total_force(p, goal, sources.iter().filter(within).map(|&(_, s)| s));
-        force += self.field.moving_force(p, goal, self.moving);
+        let mut force = field.total_force(p, goal, sources.iter().filter(within).map(|&(_, s)| s));
+        force += field.moving_force(p, goal, self.moving);
         memory.escape_started = false;
+        let k = &setup.kinematics;
         if self.params.method.escapes() {
             let rho_g = p.distance(goal);
-            let k = self.kinematics;
-            let free_speed =
-                k.max_speed.min(self.field.attractive_gain * rho_g).min((2.0 * k.max_accel * rho_g).sqrt());
+            let free_speed = k.max_speed.min(field.attractive_gain * rho_g).min((2.0 * k.max_accel * rho_g).sqrt());
             // The world surfaces within rho0 (plane sources), which the escape is turned along.
             let surfaces = sources[..obstacle_sources]
                 .iter()
                 .filter(within)
                 .filter(|&&(j, _)| self.obstacles[j as usize].shape.is_unbounded())
                 .map(|&(_, s)| s.normal);
-            let (push, started) =
-                memory.escape.update(p, goal, free_speed * k.dt, &self.params.stall, &self.params.escape, surfaces);
+            let (push, started) = memory.escape.update(
+                p,
+                goal,
+                free_speed * k.dt,
+                self.steps,
+                &self.params.stall,
+                &self.params.escape,
+                surfaces,
+            );
             force += push;
             memory.escape_started = started;
         }
-        let command = self.kinematics.velocity_command(force, self.velocities[i], goal - p);
-        let Some(limits) = &self.safety.map(|l| l.at(p)) else { return command };
+        memory.non_finite_force = !force.is_finite();
+        let command = k.velocity_command(force, self.velocities[i], goal - p);
+        let Some(limits) = &setup.safety.map(|l| l.at(p)) else { return command };
         memory.filter.desired = command;
         let barriers = self.barriers(i, sources, obstacle_sources, None, limits);
         memory.filter.result = filter_command(command, self.velocities[i], barriers, limits, &mut scratch.half_spaces);
@@ -281,13 +326,17 @@ impl StepContext<'_> {
         limits: &'s SafetyLimits,
     ) -> impl Iterator<Item = Barrier> + 's {
         let p = self.positions[i];
-        let r = self.field.safety_radius;
+        let r = limits.safety_radius;
         let statics = sources[..obstacle_sources].iter().map(|&(_, s)| Barrier::surface(s.clearance, s.normal));
-        let drones = sources[obstacle_sources..].iter().map(move |&(k, s)| match results {
-            Some(res) if res[k as usize].strained => {
-                Barrier::committed(p, self.positions[k as usize], res[k as usize].velocity, limits)
+        let drones = sources[obstacle_sources..].iter().map(move |&(k, s)| {
+            let k = k as usize;
+            match results {
+                Some(res) if res[k].strained => {
+                    let other = self.params.safety_limits_for(&self.limits[k]).unwrap_or(*limits);
+                    Barrier::committed_of(p, r, self.positions[k], res[k].velocity, &other)
+                }
+                _ => Barrier::drone(s.clearance, s.normal),
             }
-            _ => Barrier::drone(s.clearance, s.normal),
         });
         let moving = self.moving.states().iter().map(move |m| {
             let d = m.shape.distance(p);
@@ -305,8 +354,9 @@ impl StepContext<'_> {
         scratch: &mut Scratch,
         results: &[Filtered],
     ) -> Filtered {
-        let Some(limits) = &self.safety.map(|l| l.at(self.positions[k])) else { return results[k] };
-        let obstacle_sources = self.gather_sources(k, &mut memory.near, &mut scratch.sources);
+        let setup = self.setup(k);
+        let Some(limits) = &setup.safety.map(|l| l.at(self.positions[k])) else { return results[k] };
+        let obstacle_sources = self.gather(k, &setup, &mut memory.near, &mut scratch.sources);
         let barriers = self.barriers(k, &scratch.sources, obstacle_sources, Some(results), limits);
         filter_command(memory.filter.desired, self.velocities[k], barriers, limits, &mut scratch.half_spaces)
     }
@@ -314,7 +364,7 @@ impl StepContext<'_> {
     /// After [`StepContext::command_all`]: while some drone is strained, its neighbours filter
     /// again (rounds of [`settle_strained`]); `commands` and `drones` hold the final results.
     pub(super) fn settle(&self, commands: &mut [Vec3], drones: &mut [DroneMemory]) -> Settled {
-        if self.safety.is_none() || !drones.iter().any(|d| d.filter.result.strained) {
+        if self.params.safety_limits().is_none() || !drones.iter().any(|d| d.filter.result.strained) {
             return Settled::default();
         }
         let mut results: Vec<Filtered> = drones.iter().map(|d| d.filter.result).collect();

@@ -18,15 +18,15 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
     let ctx = |neighbours| StepContext {
         params: &planner.params,
         field: &planner.field,
-        kinematics: &planner.kinematics,
         obstacles: planner.obstacles.static_obstacles(),
         neighbours,
         goals: &planner.goals,
+        limits: planner.roster.limits(),
+        max_radius: planner.roster.max_radius(),
         moving: &still,
         positions,
         velocities: &velocities,
-        safety: planner.params.safety_limits(),
-        reach: planner.reach,
+        steps: 1.0,
     };
     let oracle = ctx(Neighbours::AllPairs);
     let indexed = ctx(Neighbours::Indexed { lists: &lists, obstacles: &planner.obstacle_index });
@@ -93,12 +93,13 @@ fn moved_obstacles_are_seen_through_the_index() {
             .collect();
         grid.set_obstacles(moved.clone()).unwrap();
         oracle.set_obstacles(moved).unwrap();
-        grid.command(&positions, &velocities, &mut a).unwrap();
-        oracle.command(&positions, &velocities, &mut b).unwrap();
+        let t = f64::from(step) * scenario.params.dt;
+        grid.command(t, &positions, &velocities, &mut a).unwrap();
+        oracle.command(t, &positions, &velocities, &mut b).unwrap();
         assert_eq!(a, b, "step {step}");
         for ((p, v), c) in positions.iter_mut().zip(&mut velocities).zip(&a) {
-            *v = *c;
-            *p += *c * scenario.params.dt;
+            *v = c.velocity;
+            *p += c.velocity * scenario.params.dt;
         }
     }
     assert!(grid.interactions() > 0 && grid.interactions() == oracle.interactions());
@@ -138,4 +139,36 @@ fn every_sphere_within_rho0_is_found_whatever_its_size() {
         );
         assert_eq!(found, expected);
     }
+}
+
+/// Issue 16: a force that is not finite is refused with the drone named, not silently read as
+/// zero (which would brake the drone to a stop). Validated parameters cannot produce one, so
+/// the planner is built here around the checks.
+#[test]
+fn issue16_a_non_finite_force_is_an_error_naming_the_drone() {
+    let scenario = crossing_scene(3, 0, 1, Method::Modified);
+    let params = PlannerParams { attractive_gain: f64::NAN, ..scenario.params };
+    let n = scenario.drones.len();
+    let mut planner = Planner::build(Parts {
+        goals: scenario.drones.iter().map(|d| d.goal).collect(),
+        roster: Roster::new(1, (0..n).map(|i| format!("x{i}")).collect(), vec![params.drone_limits(); n]),
+        obstacles: Vec::new(),
+        params,
+        formation: None,
+        index: IndexKind::Grid,
+    });
+    let positions: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();
+    let err = planner.command(0.0, &positions, &vec![Vec3::ZERO; n], &mut Vec::new()).unwrap_err();
+    assert!(err.to_string().contains("drones[0] (x0)") && err.to_string().contains("not finite"), "{err}");
+}
+
+/// Issue 16: measured states are held to the scenario rule for every number.
+#[test]
+fn issue16_measured_states_beyond_the_magnitude_rule_are_refused() {
+    let scenario = crossing_scene(2, 0, 1, Method::Modified);
+    let mut planner = Planner::new(&scenario);
+    let mut x: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();
+    x[1].y = 1e300;
+    let err = planner.command(0.0, &x, &[Vec3::ZERO; 2], &mut Vec::new()).unwrap_err().to_string();
+    assert!(err.contains("positions[1]") && err.contains("at most 1e9"), "{err}");
 }

@@ -10,8 +10,10 @@
 //! `r`) and unit normal `n` from the surface toward the drone, moving at velocity `u` (zero unless
 //! the obstacle moves). Obstacles and world surfaces are one-sided barriers (`share = 1`).
 //! Another drone is a reciprocal one: the plane half-way between the two, with `share = 1/2` of
-//! their clearance `|x_i - x_k| - 2r` for each, so that two drones that both keep to their half
-//! never meet. A drone whose own problem had no solution is seen by its neighbours through its
+//! their clearance `|x_i - x_k| - r_i - r_k` for each, so that two drones that both keep to their
+//! half never meet. Each drone has its own radius, speed and acceleration limits
+//! ([`crate::DroneLimits`]): its half-space is built with its own horizon, so the argument holds
+//! for each drone on its own whatever its neighbours' limits are. A drone whose own problem had no solution is seen by its neighbours through its
 //! *committed* motion instead ([`Barrier::committed`]), which they avoid on their own.
 //!
 //! **The constraint.** A command is safe for a barrier if, after the step, the drone can still
@@ -264,7 +266,7 @@ impl Barrier {
         Self { clearance: clearance.max(0.0), normal, velocity, share: 1.0 }
     }
 
-    /// The reciprocal barrier between two drones (`clearance = |x_i - x_k| - 2 r`, `normal` from
+    /// The reciprocal barrier between two drones (`clearance = |x_i - x_k| - r_i - r_k`, `normal` from
     /// the other drone toward this one).
     #[must_use]
     pub fn drone(clearance: Real, normal: Vec3) -> Self {
@@ -287,11 +289,28 @@ impl Barrier {
     /// ```
     #[must_use]
     pub fn committed(p: Vec3, other: Vec3, velocity: Vec3, limits: &SafetyLimits) -> Self {
-        let end = other + unit_or(velocity, Vec3::ZERO) * limits.committed_length(velocity);
+        Self::committed_of(p, limits.safety_radius, other, velocity, limits)
+    }
+
+    /// [`Barrier::committed`] between drones of their own limits: for the drone at `p` of safety
+    /// radius `radius`, the committed motion of the other drone at `other` under
+    /// `other_limits` (its braking and its radius), inflated by both radii.
+    ///
+    /// ```
+    /// use swarmfield::safety::{Barrier, SafetyLimits};
+    /// use swarmfield::math::Vec3;
+    /// let slow = SafetyLimits { dt: 0.1, max_speed: 1.0, max_accel: 5.0, safety_radius: 0.2, margin: 0.0 };
+    /// // It commits to 0.1 + 0.1 = 0.2 units at 1 unit/s: clearance 3 - 0.2 - (0.5 + 0.2).
+    /// let b = Barrier::committed_of(Vec3::ZERO, 0.5, Vec3::X * 3.0, -Vec3::X, &slow);
+    /// assert!((b.clearance - 2.1).abs() < 1e-12);
+    /// ```
+    #[must_use]
+    pub fn committed_of(p: Vec3, radius: Real, other: Vec3, velocity: Vec3, other_limits: &SafetyLimits) -> Self {
+        let end = other + unit_or(velocity, Vec3::ZERO) * other_limits.committed_length(velocity);
         let closest = other.lerp(end, segment_closest_t(other, end, p));
         let offset = p - closest;
         let fallback = unit_or(p - other, Vec3::Z);
-        let clearance = offset.length() - 2.0 * limits.safety_radius;
+        let clearance = offset.length() - (radius + other_limits.safety_radius);
         Self { clearance, normal: unit_or(offset, fallback), velocity: Vec3::ZERO, share: 1.0 }
     }
 

@@ -209,4 +209,13 @@ pub struct DroneFile {
     /// Goal position.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub goal: Option<[f64; 3]>,
+    /// The drone's own safety radius (world units); the planner's when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_radius: Option<f64>,
+    /// The drone's own speed limit (world units / s); the planner's when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed: Option<f64>,
+    /// The drone's own acceleration limit (world units / s^2); the planner's when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_accel: Option<f64>,
 }

@@ -69,7 +69,15 @@ fn resolve_slots(
             None
         }),
     };
-    let min_spacing = 2.0 * params.safety_radius;
+    // Any two members may take neighbouring slots: the spacing must keep the largest two apart.
+    let largest = files
+        .iter()
+        .zip(drones.iter())
+        .filter(|(file, _)| file.goal.is_none())
+        .filter_map(|(_, d)| d.as_ref().map(|d| d.limits.safety_radius))
+        .reduce(Real::max)
+        .unwrap_or(params.safety_radius);
+    let min_spacing = 2.0 * largest;
     let spacing = match f.spacing {
         None if shape == Some(FormationShape::Custom) => min_spacing,
         None => {

@@ -4,6 +4,7 @@
 //! can rely on finite numbers, positive radii and gains, and starts and goals clear of
 //! obstacles, of the world's surfaces ([`World`], `[world]`) and of each other.
 
+pub mod checks;
 mod file;
 mod formation;
 mod keys;
@@ -30,7 +31,7 @@ pub use world::World;
 use crate::error::Result;
 use crate::formation::Formation;
 use crate::math::Vec3;
-use crate::params::PlannerParams;
+use crate::params::{DroneLimits, PlannerParams};
 use serde::Serialize;
 use std::path::Path;
 
@@ -43,6 +44,9 @@ pub struct Drone {
     pub start: Vec3,
     /// Goal position (world units); for a formation drone, its slot at the end of the route.
     pub goal: Vec3,
+    /// Its own safety radius, speed and acceleration limits (the planner's unless the
+    /// `[[drones]]` entry sets them).
+    pub limits: DroneLimits,
 }
 
 /// A validated scenario.

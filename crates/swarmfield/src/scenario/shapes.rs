@@ -226,13 +226,13 @@ pub(super) fn check_goals_clear_of_resting(
     c: &mut Checker,
     drones: &[(usize, &super::Drone)],
     obstacles: &[(usize, Obstacle)],
-    safety_radius: Real,
 ) {
     for &(j, ref o) in obstacles {
         let Some(Motion::Waypoints(w)) = &o.motion else { continue };
         let Some(last) = w.last() else { continue };
         let rest = o.shape_at(last.time_s.max(0.0));
         for &(i, d) in drones {
+            let safety_radius = d.limits.safety_radius;
             let dist = rest.distance(d.goal).distance;
             if dist < safety_radius {
                 c.push(

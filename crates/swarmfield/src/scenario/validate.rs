@@ -11,7 +11,7 @@ use super::{Drone, Obstacle, Scenario, ScenarioFile};
 use crate::error::{Error, Problem, Result};
 use crate::geometry::{Shape, Sphere};
 use crate::math::{Real, Vec3};
-use crate::params::{Method, PlannerParams};
+use crate::params::{DroneLimits, Method, PlannerParams};
 use crate::safety::SafetyMode;
 use std::collections::HashMap;
 
@@ -167,21 +167,22 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
         file.obstacles.iter().enumerate().filter_map(|(j, o)| obstacle(&mut c, j, o).map(|o| (j, o))).collect();
     let world = super::world::resolve(&mut c, file.world.as_ref());
     let has_formation = file.formation.is_some();
+    let defaults = params.drone_limits();
     let mut drones: Vec<Option<Drone>> =
-        file.drones.iter().enumerate().map(|(i, d)| drone(&mut c, i, d, has_formation)).collect();
+        file.drones.iter().enumerate().map(|(i, d)| drone(&mut c, i, d, has_formation, &defaults)).collect();
     let formation =
         file.formation.as_ref().and_then(|f| super::formation::resolve(&mut c, f, &params, &file.drones, &mut drones));
 
     check_ids(&mut c, &file.drones);
     let complete: Vec<(usize, &Drone)> =
         drones.iter().enumerate().filter_map(|(i, d)| d.as_ref().map(|d| (i, d))).collect();
-    check_clear_of_obstacles(&mut c, &complete, &numbered, params.safety_radius);
-    super::shapes::check_goals_clear_of_resting(&mut c, &complete, &numbered, params.safety_radius);
+    check_clear_of_obstacles(&mut c, &complete, &numbered);
+    super::shapes::check_goals_clear_of_resting(&mut c, &complete, &numbered);
     if let Some(w) = &world {
         super::world::check_inside(&mut c, w, &complete, formation.as_ref(), params.safety_radius);
     }
-    check_separation(&mut c, &complete, params.safety_radius, "start", |d| d.start);
-    check_separation(&mut c, &complete, params.safety_radius, "goal", |d| d.goal);
+    check_separation(&mut c, &complete, "start", |d| d.start);
+    check_separation(&mut c, &complete, "goal", |d| d.goal);
 
     if let Some(name) = &file.name
         && name.len() > 1024
@@ -204,7 +205,7 @@ pub(super) fn validate(file: &ScenarioFile, source_name: &str) -> Result<Scenari
     }
 }
 
-fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
+pub(super) fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
     let d = PlannerParams::default();
     let method = match &p.method {
         None => d.method,
@@ -383,7 +384,7 @@ fn obstacle(c: &mut Checker, j: usize, o: &ObstacleFile) -> Option<Obstacle> {
     Some(Obstacle { shape: shape?, motion: motion? })
 }
 
-fn drone(c: &mut Checker, i: usize, d: &DroneFile, has_formation: bool) -> Option<Drone> {
+fn drone(c: &mut Checker, i: usize, d: &DroneFile, has_formation: bool, defaults: &DroneLimits) -> Option<Drone> {
     let start = c.point(&format!("drones[{i}].start"), d.start);
     // A drone without a goal gets a formation slot (filled in by `formation::resolve`).
     let goal = if has_formation && d.goal.is_none() {
@@ -392,14 +393,34 @@ fn drone(c: &mut Checker, i: usize, d: &DroneFile, has_formation: bool) -> Optio
         c.point(&format!("drones[{i}].goal"), d.goal)
     };
     let id = d.id.clone().unwrap_or_else(|| format!("d{}", i + 1));
-    if id.is_empty() || id.len() > 64 || id.chars().any(|ch| ch.is_control() || ch == ',') {
-        c.push(
-            format!("drones[{i}].id"),
-            format!("{id:?}"),
-            "must be 1 to 64 characters with no comma or control character",
-        );
+    if let Some(rule) = id_rule(&id) {
+        c.push(format!("drones[{i}].id"), format!("{id:?}"), rule);
     }
-    Some(Drone { id, start: start?, goal: goal? })
+    let limits = drone_limits(c, &format!("drones[{i}]"), [d.safety_radius, d.max_speed, d.max_accel], defaults);
+    Some(Drone { id, start: start?, goal: goal?, limits })
+}
+
+/// Why `id` is not a drone id, if it is not.
+pub(super) fn id_rule(id: &str) -> Option<&'static str> {
+    (id.is_empty() || id.len() > 64 || id.chars().any(|ch| ch.is_control() || ch == ','))
+        .then_some("must be 1 to 64 characters with no comma or control character")
+}
+
+/// A drone's own limits under `base` (`drones[i]`): `safety_radius`, `max_speed` and
+/// `max_accel`, each a finite number `> 0` when given, else the planner's.
+pub(super) fn drone_limits(
+    c: &mut Checker,
+    base: &str,
+    given: [Option<f64>; 3],
+    defaults: &DroneLimits,
+) -> DroneLimits {
+    let [safety_radius, max_speed, max_accel] = given;
+    let gt0 = "must be > 0";
+    DroneLimits {
+        safety_radius: c.number(&format!("{base}.safety_radius"), safety_radius, defaults.safety_radius, positive, gt0),
+        max_speed: c.number(&format!("{base}.max_speed"), max_speed, defaults.max_speed, positive, gt0),
+        max_accel: c.number(&format!("{base}.max_accel"), max_accel, defaults.max_accel, positive, gt0),
+    }
 }
 
 fn check_ids(c: &mut Checker, drones: &[DroneFile]) {
@@ -418,16 +439,11 @@ fn check_ids(c: &mut Checker, drones: &[DroneFile]) {
     }
 }
 
-/// Starts and goals closer to an obstacle than the safety radius. `obstacles` are the valid ones,
-/// each with its index in the file. They are sorted by the low x of their bounding box, so each
-/// point only looks at those whose box can reach it: near linear for spread-out scenes, exact for
-/// any shape (the test is the shape's own distance).
-fn check_clear_of_obstacles(
-    c: &mut Checker,
-    drones: &[(usize, &Drone)],
-    obstacles: &[(usize, Obstacle)],
-    safety_radius: Real,
-) {
+/// Starts and goals closer to an obstacle than the drone's safety radius. `obstacles` are the
+/// valid ones, each with its index in the file. They are sorted by the low x of their bounding
+/// box, so each point only looks at those whose box can reach it: near linear for spread-out
+/// scenes, exact for any shape (the test is the shape's own distance).
+fn check_clear_of_obstacles(c: &mut Checker, drones: &[(usize, &Drone)], obstacles: &[(usize, Obstacle)]) {
     let mut order: Vec<(Real, Real, usize, &Obstacle)> = obstacles
         .iter()
         .map(|(j, o)| {
@@ -438,6 +454,7 @@ fn check_clear_of_obstacles(
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
     let widest = order.iter().map(|&(lo, hi, _, _)| hi - lo).fold(0.0, Real::max);
     for &(i, d) in drones {
+        let safety_radius = d.limits.safety_radius;
         for (key, p) in [("start", d.start), ("goal", d.goal)] {
             // Candidates: boxes with min.x in [p.x - r - widest, p.x + r]. A moving obstacle may
             // pass a goal (the drone steps aside); it must not hold a start.
@@ -463,32 +480,29 @@ fn check_clear_of_obstacles(
     }
 }
 
-/// Pairs of drones closer than twice the safety radius at start (or at goal). Sorting along x
-/// keeps this near-linear for spread-out swarms.
-fn check_separation(
-    c: &mut Checker,
-    drones: &[(usize, &Drone)],
-    safety_radius: Real,
-    key: &str,
-    at: fn(&Drone) -> Vec3,
-) {
-    let min_sep = 2.0 * safety_radius;
-    let mut order: Vec<(Real, usize, Vec3)> = drones.iter().map(|&(i, d)| (at(d).x, i, at(d))).collect();
+/// Pairs of drones closer than the sum of their safety radii (twice the safety radius when
+/// they share it) at start (or at goal). Sorting along x keeps this near-linear for spread-out
+/// swarms.
+fn check_separation(c: &mut Checker, drones: &[(usize, &Drone)], key: &str, at: fn(&Drone) -> Vec3) {
+    let largest = drones.iter().map(|(_, d)| d.limits.safety_radius).fold(0.0, Real::max);
+    let mut order: Vec<(Real, usize, Vec3, Real)> =
+        drones.iter().map(|&(i, d)| (at(d).x, i, at(d), d.limits.safety_radius)).collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut reported = 0usize;
-    for (n, &(x, i, p)) in order.iter().enumerate() {
-        for &(x2, k, q) in &order[n + 1..] {
-            if x2 - x >= min_sep {
+    for (n, &(x, i, p, r_i)) in order.iter().enumerate() {
+        for &(x2, k, q, r_k) in &order[n + 1..] {
+            if x2 - x >= r_i + largest {
                 break;
             }
-            let dist = p.distance(q);
+            let (dist, min_sep) = (p.distance(q), r_i + r_k);
             if dist < min_sep && reported < 100 {
                 reported += 1;
                 let (a, b) = (i.min(k), i.max(k));
+                let what = if r_i == r_k { "twice the safety radius" } else { "the sum of their safety radii" };
                 c.push(
                     format!("drones[{b}].{key}"),
                     fmt_point(if b == i { p } else { q }.to_array()),
-                    format!("is {dist:.3} from drones[{a}].{key}, closer than twice the safety radius ({min_sep})"),
+                    format!("is {dist:.3} from drones[{a}].{key}, closer than {what} ({min_sep})"),
                 );
             }
         }
@@ -497,37 +511,11 @@ fn check_separation(
 
 pub(super) fn to_file(s: &Scenario) -> ScenarioFile {
     let p = &s.params;
+    let own = |v: Real, planner: Real| (v != planner).then_some(v);
     ScenarioFile {
         name: Some(s.name.clone()),
         seed: Some(s.seed),
-        planner: PlannerFile {
-            method: Some(p.method.name().to_owned()),
-            safety: Some(p.safety.name().to_owned()),
-            attractive_gain: Some(p.attractive_gain),
-            obstacle_gain: Some(p.obstacle_gain),
-            drone_gain: Some(p.drone_gain),
-            goal_exponent: Some(p.goal_exponent),
-            influence_distance: Some(p.influence_distance),
-            safety_radius: Some(p.safety_radius),
-            goal_tolerance: Some(p.goal_tolerance),
-            dt: Some(p.dt),
-            max_speed: Some(p.max_speed),
-            max_accel: Some(p.max_accel),
-            max_steps: Some(p.max_steps as u64),
-            goal_weight_saturation: Some(
-                p.goal_weight_saturation.map_or_else(|| DistanceOrOff::Keyword("off".into()), DistanceOrOff::Distance),
-            ),
-            stall_step: Some(p.stall.step_epsilon),
-            stall_step_count: Some(p.stall.step_count as u64),
-            stall_window: Some(p.stall.window_steps as u64),
-            stall_window_distance: Some(p.stall.window_distance),
-            stall_window_progress: Some(p.stall.window_progress),
-            stall_goal_distance: Some(p.stall.goal_distance),
-            escape_gain: Some(p.escape.gain),
-            escape_radius: Some(p.escape.radius),
-            escape_max_steps: Some(p.escape.max_steps as u64),
-            shortcut_buffer: Some(p.shortcut_buffer),
-        },
+        planner: planner_file(p),
         world: super::world::to_file(&s.world),
         obstacles: s.obstacles.iter().map(super::shapes::to_file).collect(),
         drones: s
@@ -542,8 +530,43 @@ pub(super) fn to_file(s: &Scenario) -> ScenarioFile {
                 } else {
                     Some(d.goal.to_array())
                 },
+                safety_radius: own(d.limits.safety_radius, p.safety_radius),
+                max_speed: own(d.limits.max_speed, p.max_speed),
+                max_accel: own(d.limits.max_accel, p.max_accel),
             })
             .collect(),
         formation: s.formation.as_ref().map(super::formation::to_file),
+    }
+}
+
+/// The `[planner]` table with every key written out.
+pub(super) fn planner_file(p: &PlannerParams) -> PlannerFile {
+    PlannerFile {
+        method: Some(p.method.name().to_owned()),
+        safety: Some(p.safety.name().to_owned()),
+        attractive_gain: Some(p.attractive_gain),
+        obstacle_gain: Some(p.obstacle_gain),
+        drone_gain: Some(p.drone_gain),
+        goal_exponent: Some(p.goal_exponent),
+        influence_distance: Some(p.influence_distance),
+        safety_radius: Some(p.safety_radius),
+        goal_tolerance: Some(p.goal_tolerance),
+        dt: Some(p.dt),
+        max_speed: Some(p.max_speed),
+        max_accel: Some(p.max_accel),
+        max_steps: Some(p.max_steps as u64),
+        goal_weight_saturation: Some(
+            p.goal_weight_saturation.map_or_else(|| DistanceOrOff::Keyword("off".into()), DistanceOrOff::Distance),
+        ),
+        stall_step: Some(p.stall.step_epsilon),
+        stall_step_count: Some(p.stall.step_count as u64),
+        stall_window: Some(p.stall.window_steps as u64),
+        stall_window_distance: Some(p.stall.window_distance),
+        stall_window_progress: Some(p.stall.window_progress),
+        stall_goal_distance: Some(p.stall.goal_distance),
+        escape_gain: Some(p.escape.gain),
+        escape_radius: Some(p.escape.radius),
+        escape_max_steps: Some(p.escape.max_steps as u64),
+        shortcut_buffer: Some(p.shortcut_buffer),
     }
 }

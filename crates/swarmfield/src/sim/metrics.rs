@@ -2,14 +2,18 @@
 //! flown trajectory (so nothing depends on how finely the trajectory is recorded).
 //!
 //! - Clearance of a drone to an obstacle over a step is the exact minimum over the step's
-//!   segment of `d_surface - r_safe`; separation of two drones over a step is the exact closest
-//!   approach of two linearly moving points. A collision between two samples is never missed.
+//!   segment of `d_surface - r_i` (`r_i` the drone's safety radius); separation of two drones
+//!   over a step is the exact closest approach of two linearly moving points. A collision
+//!   between two samples is never missed.
 //! - Only sources within reach are measured: obstacles whose clearance at the start of the step
 //!   is within `rho0 + v_max dt`, drone pairs whose centres are within
 //!   `rho0 + 2 r_safe + 2 v_max dt`. A value that never came within reach is reported as
 //!   `None` (it is larger than the influence distance and played no part in the plan).
 //! - A collision is an episode: a pair (drone-drone or drone-obstacle) entering contact
-//!   (separation below `2 r_safe`, or clearance below 0) counts once until it separates.
+//!   (separation below `r_i + r_k`, twice the safety radius when the drones share it, or
+//!   clearance below 0) counts once until it separates. Drones have the configuration's safety
+//!   radius unless [`MetricsAccumulator::with_radii`] gives each its own; `r_safe` and `v_max`
+//!   in the reaches are then the largest of any drone.
 //! - Oscillation: a *reversal* is a step whose displacement makes an angle above 90 degrees
 //!   with the previous step's, counted while the drone is outside its goal tolerance. The swarm's
 //!   oscillation measure is the mean number of reversals per drone.
@@ -28,9 +32,10 @@
 //! there) and removed otherwise; a drone pair out of reach is removed; an obstacle pair out of
 //! reach is left as it is.
 
+use crate::geometry::Aabb;
 use crate::math::{Real, Vec3, closest_approach};
 use crate::obstacle::{Obstacle, StepMotion};
-use crate::params::PlannerParams;
+use crate::params::{DroneLimits, PlannerParams};
 #[cfg(feature = "parallel")]
 use crate::planner::PARALLEL_MIN_DRONES;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
@@ -82,6 +87,27 @@ impl MetricsConfig {
             max_step: params.max_speed * params.dt,
         }
     }
+
+    /// The configuration of a plan with `params` whose drones have their own `limits`: the
+    /// largest safety radius and speed of any drone and of the planner.
+    ///
+    /// ```
+    /// use swarmfield::{DroneLimits, PlannerParams};
+    /// use swarmfield::sim::MetricsConfig;
+    /// let p = PlannerParams::default();
+    /// let big = DroneLimits { safety_radius: 1.5, max_speed: 4.0, max_accel: 6.0 };
+    /// let c = MetricsConfig::for_drones(&p, &[p.drone_limits(), big]);
+    /// assert_eq!((c.safety_radius, c.max_step), (1.5, 4.0 * 0.05));
+    /// ```
+    #[must_use]
+    pub fn for_drones(params: &PlannerParams, limits: &[DroneLimits]) -> Self {
+        let largest = |f: fn(&DroneLimits) -> Real| limits.iter().map(f).fold(f(&params.drone_limits()), Real::max);
+        Self {
+            safety_radius: largest(|l| l.safety_radius),
+            max_step: largest(|l| l.max_speed) * params.dt,
+            ..Self::from_params(params)
+        }
+    }
 }
 
 /// Per-drone state: the reported metrics and the bookkeeping behind them.
@@ -112,9 +138,12 @@ pub struct MetricsAccumulator {
     /// Collision episodes.
     pub collisions: usize,
     state: Vec<DroneState>,
+    /// Each drone's own safety radius (`None`: all have `safety_radius`).
+    radii: Option<Vec<Real>>,
     index: IndexKind,
     lists: NeighbourLists,
-    obstacle_index: Option<ObstacleIndex>,
+    /// The obstacle index and the boxes it was built for.
+    obstacle_index: Option<(ObstacleIndex, Vec<Aabb>)>,
 }
 
 /// What one drone contributes to the swarm-wide figures of a step.
@@ -153,11 +182,17 @@ struct StepInputs<'a> {
     /// `None`: all pairs.
     index: Option<(&'a NeighbourLists, &'a ObstacleIndex)>,
     safety_radius: Real,
+    radii: Option<&'a [Real]>,
     goal_tolerance: Real,
     obstacle_reach: Real,
     pair_reach: Real,
     /// The swarm's minimum separation before this step.
     min_separation: Option<Real>,
+}
+
+/// Drone `i`'s safety radius: its own, or the common one.
+fn radius_of(radii: Option<&[Real]>, common: Real, i: usize) -> Real {
+    radii.map_or(common, |r| r[i])
 }
 
 impl StepInputs<'_> {
@@ -200,6 +235,7 @@ impl StepInputs<'_> {
         // the start minus the step length (the distance is 1-Lipschitz); when that bound is
         // clearly above both the drone's minimum so far and 0, the exact value can neither
         // lower the minimum nor be a contact, so it is not computed (the pair leaves contact).
+        let r_i = radius_of(self.radii, self.safety_radius, i);
         let scale = early_out_scale(old[i], new[i], self.obstacle_reach);
         let mut observe_obstacle = |j: u32, start: Real| {
             let bound = start - len - scale;
@@ -211,11 +247,11 @@ impl StepInputs<'_> {
                 }
                 return;
             }
-            let clearance = self.obstacles[j as usize].shape.segment_distance(old[i], new[i]) - self.safety_radius;
+            let clearance = self.obstacles[j as usize].shape.segment_distance(old[i], new[i]) - r_i;
             slot.min_clearance = Some(slot.min_clearance.map_or(clearance, |m| m.min(clearance)));
             tally.collisions += usize::from(set_contact(&mut state.obstacle_contacts, j, clearance < 0.0));
         };
-        let start_clearance = |j: usize| self.obstacles[j].shape.distance(old[i]).distance - self.safety_radius;
+        let start_clearance = |j: usize| self.obstacles[j].shape.distance(old[i]).distance - r_i;
         match self.index {
             None => {
                 for j in 0..self.obstacles.len() {
@@ -226,7 +262,7 @@ impl StepInputs<'_> {
                 }
             }
             Some((_, obstacles)) => {
-                let radius = self.obstacle_reach + self.safety_radius;
+                let radius = self.obstacle_reach + r_i;
                 let near = state.near.get(obstacles, old[i], radius, NEAR_LIST_MARGIN * radius);
                 for &j in near {
                     let start = start_clearance(j as usize);
@@ -244,9 +280,9 @@ impl StepInputs<'_> {
         // A pair out of reach leaves contact; one in reach is in contact or not by its
         // separation, so the new contact list holds exactly the pairs in contact now.
         let mut previous = std::mem::take(&mut state.pair_contacts);
-        let contact = 2.0 * self.safety_radius;
         let scale = early_out_scale(old[i], new[i], self.pair_reach);
         let mut observe_pair = |k: usize, start: Real| {
+            let contact = r_i + radius_of(self.radii, self.safety_radius, k);
             let (d0, d1) = (old[k] - old[i], new[k] - new[i]);
             if let Some(m) = min_total(self.min_separation, tally.min_separation)
                 && start - (d1 - d0).length() - scale > m.max(contact)
@@ -329,6 +365,7 @@ impl MetricsAccumulator {
             min_separation: None,
             collisions: 0,
             state: vec![DroneState::default(); n],
+            radii: None,
             index: IndexKind::default(),
             lists: NeighbourLists::new(pair_reach, NEAR_LIST_MARGIN * pair_reach),
             obstacle_index: None,
@@ -355,6 +392,31 @@ impl MetricsAccumulator {
         self
     }
 
+    /// The same metrics with drone `i` of safety radius `radii[i]` (clearances `d - r_i`,
+    /// contact below `r_i + r_k`); the configuration's `safety_radius` should be the largest
+    /// of them (it sets the reach within which pairs are measured). A list of another length
+    /// than the drones' is ignored.
+    ///
+    /// ```
+    /// use swarmfield::sim::{MetricsAccumulator, MetricsConfig};
+    /// use swarmfield::math::Vec3;
+    /// let config = MetricsConfig { safety_radius: 1.0, goal_tolerance: 0.1, influence_distance: 3.0, max_step: 0.1 };
+    /// // 1.7 apart: a contact for radii 1.0 and 0.8, none for 0.8 and 0.8.
+    /// let (old, goals) = ([Vec3::ZERO, Vec3::X * 1.7], [Vec3::X * 9.0; 2]);
+    /// let mut m = MetricsAccumulator::new(2, config).with_radii(vec![1.0, 0.8]);
+    /// m.observe(1, &old, &old, &goals, &[]);
+    /// assert_eq!(m.collisions, 1);
+    /// let mut m = MetricsAccumulator::new(2, config).with_radii(vec![0.8, 0.8]);
+    /// m.observe(1, &old, &old, &goals, &[]);
+    /// assert_eq!(m.collisions, 0);
+    /// ```
+    #[must_use]
+    pub fn with_radii(mut self, radii: Vec<Real>) -> Self {
+        let uniform = radii.iter().all(|&r| r == self.safety_radius);
+        self.radii = (radii.len() == self.state.len() && !uniform).then_some(radii);
+        self
+    }
+
     /// Each drone's metrics so far, in drone order.
     pub fn drones(&self) -> impl ExactSizeIterator<Item = &DroneMetrics> + '_ {
         self.state.iter().map(|s| &s.metrics)
@@ -367,14 +429,33 @@ impl MetricsAccumulator {
     }
 
     /// Accounts for one step from `old` to `new` positions; `steps_done` counts steps including
-    /// this one. The obstacles are static: with [`IndexKind::Grid`] their index is built on the
-    /// first call and reused.
+    /// this one. The obstacles are static within a step; with [`IndexKind::Grid`] their index is
+    /// built on the first call and rebuilt whenever a call's obstacles have other bounding
+    /// boxes than the indexed ones (another number of them included), which this call checks
+    /// (`O(M)`).
+    ///
+    /// ```
+    /// use swarmfield::sim::{MetricsAccumulator, MetricsConfig};
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// use swarmfield::scenario::Obstacle;
+    /// let config = MetricsConfig { safety_radius: 0.5, goal_tolerance: 0.1, influence_distance: 3.0, max_step: 0.1 };
+    /// let ball = |x: f64| Obstacle { shape: Shape::Sphere(Sphere { center: Vec3::X * x, radius: 1.0 }), motion: None };
+    /// let mut m = MetricsAccumulator::new(1, config);
+    /// let (a, goal) = ([Vec3::ZERO], [Vec3::X * 50.0]);
+    /// m.observe(1, &a, &a, &goal, &[ball(20.0), ball(1.2)]);
+    /// // Fewer obstacles, and one that touches the drone: the index follows.
+    /// m.observe(2, &a, &a, &goal, &[ball(1.2)]);
+    /// assert_eq!(m.collisions, 1);
+    /// ```
     pub fn observe(&mut self, steps_done: usize, old: &[Vec3], new: &[Vec3], goals: &[Vec3], obstacles: &[Obstacle]) {
-        self.observe_sharing(steps_done, old, new, goals, obstacles, None);
+        self.observe_checked(steps_done, old, new, goals, obstacles, None, true);
     }
 
     /// [`MetricsAccumulator::observe`], finding drone pairs through `shared` lists (the
-    /// planner's) when they cover the pair reach at `old`, else through the metrics' own.
+    /// planner's) when they cover the pair reach at `old`, else through the metrics' own. The
+    /// caller's obstacles are those of every earlier call (a simulation's), so only their
+    /// number is checked against the index.
     pub(crate) fn observe_sharing(
         &mut self,
         steps_done: usize,
@@ -384,12 +465,40 @@ impl MetricsAccumulator {
         obstacles: &[Obstacle],
         shared: Option<&NeighbourLists>,
     ) {
-        let index = match self.index {
-            IndexKind::None => None,
-            IndexKind::Grid => {
-                let built = self.obstacle_index.get_or_insert_with(|| {
-                    ObstacleIndex::new(obstacles.iter().enumerate().map(|(j, o)| (j, o.shape.aabb())))
-                });
+        self.observe_checked(steps_done, old, new, goals, obstacles, shared, false);
+    }
+
+    /// Brings the obstacle index up to date for `obstacles` (comparing every box when
+    /// `compare_boxes`, else their number); a rebuilt index drops the drones' cached lists.
+    fn index_obstacles(&mut self, obstacles: &[Obstacle], compare_boxes: bool) {
+        let fresh = self.obstacle_index.as_ref().is_some_and(|(_, boxes)| {
+            boxes.len() == obstacles.len()
+                && (!compare_boxes || boxes.iter().zip(obstacles).all(|(b, o)| *b == o.shape.aabb()))
+        });
+        if !fresh {
+            let boxes: Vec<Aabb> = obstacles.iter().map(|o| o.shape.aabb()).collect();
+            let index = ObstacleIndex::new(boxes.iter().copied().enumerate());
+            self.obstacle_index = Some((index, boxes));
+            self.state.iter_mut().for_each(|s| s.near.clear());
+        }
+    }
+
+    #[expect(clippy::too_many_arguments, reason = "observe's inputs, the shared lists and the check")]
+    fn observe_checked(
+        &mut self,
+        steps_done: usize,
+        old: &[Vec3],
+        new: &[Vec3],
+        goals: &[Vec3],
+        obstacles: &[Obstacle],
+        shared: Option<&NeighbourLists>,
+        compare_boxes: bool,
+    ) {
+        if self.index == IndexKind::Grid {
+            self.index_obstacles(obstacles, compare_boxes);
+        }
+        let index = match (self.index, &self.obstacle_index) {
+            (IndexKind::Grid, Some((built, _))) => {
                 let lists = match shared {
                     Some(lists) if lists.covers(old, self.pair_reach) => lists,
                     _ => {
@@ -397,8 +506,9 @@ impl MetricsAccumulator {
                         &self.lists
                     }
                 };
-                Some((lists, &*built))
+                Some((lists, built))
             }
+            _ => None,
         };
         let inputs = StepInputs {
             steps_done,
@@ -408,6 +518,7 @@ impl MetricsAccumulator {
             obstacles,
             index,
             safety_radius: self.safety_radius,
+            radii: self.radii.as_deref(),
             goal_tolerance: self.goal_tolerance,
             obstacle_reach: self.obstacle_reach,
             pair_reach: self.pair_reach,
@@ -436,14 +547,15 @@ impl MetricsAccumulator {
             return;
         }
         for i in 0..new.len() {
+            let r_i = radius_of(self.radii.as_deref(), self.safety_radius, i);
             for &(j, o, step) in &moving {
                 let state = &mut self.state[i];
                 let contacts = &mut state.moving_contacts;
-                if step.start.distance(old[i]).distance - self.safety_radius > self.obstacle_reach + step.travel {
+                if step.start.distance(old[i]).distance - r_i > self.obstacle_reach + step.travel {
                     set_contact(contacts, j as u32, false);
                     continue;
                 }
-                let clearance = o.step_clearance(old[i], new[i], t0, t1) - self.safety_radius;
+                let clearance = o.step_clearance(old[i], new[i], t0, t1) - r_i;
                 let slot = &mut state.metrics.min_clearance;
                 *slot = Some(slot.map_or(clearance, |m| m.min(clearance)));
                 if set_contact(contacts, j as u32, clearance < 0.0) {
@@ -465,7 +577,9 @@ impl MetricsAccumulator {
     /// Records the closest approach of drones `i < k` over a step.
     pub fn record_separation(&mut self, i: usize, k: usize, separation: Real) {
         self.min_separation = min_total(self.min_separation, Some(separation));
-        if set_contact(&mut self.state[i].pair_contacts, k as u32, separation < 2.0 * self.safety_radius) {
+        let radius = |d| radius_of(self.radii.as_deref(), self.safety_radius, d);
+        let contact = radius(i) + radius(k);
+        if set_contact(&mut self.state[i].pair_contacts, k as u32, separation < contact) {
             self.collisions += 1;
         }
     }
@@ -559,6 +673,30 @@ mod tests {
             assert_eq!(m.collisions, 2, "{index:?}: two episodes below the radius");
             assert!((m.drone(0).min_clearance.unwrap() + 0.1).abs() < 1e-12, "{index:?}");
         }
+    }
+
+    /// Issue 16: a later call with fewer (or other) obstacles indexed out of bounds, or against
+    /// the first call's boxes; the index now follows the obstacles, giving what all pairs give.
+    #[test]
+    fn issue16_the_obstacle_index_follows_the_obstacles_of_each_call() {
+        let config = MetricsConfig { safety_radius: 0.5, goal_tolerance: 0.1, influence_distance: 3.0, max_step: 0.5 };
+        let ball = |x: Real| Obstacle {
+            shape: Shape::Sphere(Sphere { center: Vec3::new(x, 0.0, 0.0), radius: 1.0 }),
+            motion: None,
+        };
+        let calls: [Vec<Obstacle>; 4] =
+            [vec![ball(30.0), ball(-30.0), ball(60.0)], vec![ball(1.2)], vec![ball(1.4)], vec![]];
+        let (p, goal) = ([Vec3::ZERO], [Vec3::X * 99.0]);
+        let mut results = Vec::new();
+        for index in [IndexKind::Grid, IndexKind::None] {
+            let mut m = MetricsAccumulator::new(1, config).with_index(index);
+            for (k, obstacles) in calls.iter().enumerate() {
+                m.observe(k + 1, &p, &p, &goal, obstacles);
+            }
+            results.push((m.collisions, m.drone(0).min_clearance.map(Real::to_bits)));
+        }
+        assert_eq!(results[0], results[1]);
+        assert_eq!(results[0].0, 1, "one contact episode, through the two touching balls");
     }
 
     /// The early-outs never change a reported value: a dense, colliding random swarm among

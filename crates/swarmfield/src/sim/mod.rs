@@ -2,6 +2,10 @@
 //! integrator `x' = x + v' dt`, accumulates metrics, records the trajectory, and for the
 //! `full` method shortens the flown paths.
 //!
+//! Step `k` is planned at `t_k` (`t_0 = 0`, `t_(k+1) = t_k + dt`, summed): a control loop of
+//! one's own that calls [`Planner::command`] at those times with the positions and velocities
+//! it integrated (`v = command.velocity`, `x += v dt`) reproduces the simulation bit for bit.
+//!
 //! ```
 //! use swarmfield::{Scenario, Simulation, SimOptions, scenario::Format};
 //! let scenario = Scenario::from_str_as(
@@ -29,8 +33,8 @@ pub use outcome::PlanOutcome;
 pub use trajectory::{Frame, Record, Recorder, Trajectory};
 
 use crate::formation::{Formation, FormationError};
-use crate::math::Vec3;
-use crate::planner::Planner;
+use crate::math::{Real, Vec3};
+use crate::planner::{Command, Planner};
 use crate::scenario::Scenario;
 use crate::spatial::IndexKind;
 use serde::Serialize;
@@ -46,6 +50,9 @@ pub enum TerminationReason {
     /// Every drone still short of its goal is held in place by the safety filter
     /// ([`crate::Planner::blocked`]): the scene is boxed in or infeasible.
     Blocked,
+    /// The planner refused a step ([`Simulation::planner_error`] says why): a state outside the
+    /// validated ranges, which a validated scenario does not reach.
+    PlannerError,
 }
 
 impl TerminationReason {
@@ -56,6 +63,7 @@ impl TerminationReason {
             Self::AllReached => "all_reached",
             Self::MaxSteps => "max_steps",
             Self::Blocked => "blocked",
+            Self::PlannerError => "planner_error",
         }
     }
 }
@@ -86,7 +94,11 @@ pub struct Simulation {
     positions: Vec<Vec3>,
     velocities: Vec<Vec3>,
     previous: Vec<Vec3>,
-    commands: Vec<Vec3>,
+    commands: Vec<Command>,
+    /// The time of the next step's command (s): `t_k`, summed.
+    time_s: Real,
+    /// Why the planner refused a step, if it did.
+    planner_error: Option<String>,
     metrics: MetricsAccumulator,
     recorder: Recorder,
     step: usize,
@@ -109,7 +121,9 @@ impl Simulation {
         let p = scenario.params;
         let positions: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();
         let n = positions.len();
-        let mut metrics = MetricsAccumulator::new(n, MetricsConfig::from_params(&p)).with_index(options.index);
+        let mut metrics = MetricsAccumulator::new(n, MetricsConfig::for_drones(&p, planner.limits()))
+            .with_index(options.index)
+            .with_radii(planner.limits().iter().map(|l| l.safety_radius).collect());
         metrics.observe_start(&positions, planner.goals(), planner.obstacles());
         metrics.observe_moving(&positions, &positions, 0.0, 0.0, planner.moving_obstacles());
         let mut sim = Self {
@@ -119,6 +133,8 @@ impl Simulation {
             velocities: vec![Vec3::ZERO; n],
             previous: positions.clone(),
             commands: Vec::with_capacity(n),
+            time_s: 0.0,
+            planner_error: None,
             metrics,
             recorder: Recorder::new(options.record),
             step: 0,
@@ -161,16 +177,25 @@ impl Simulation {
         &self.planner
     }
 
+    /// Why the planner refused a step (the run then ended with
+    /// [`TerminationReason::PlannerError`]); `None` when it never did.
+    #[must_use]
+    pub fn planner_error(&self) -> Option<&str> {
+        self.planner_error.as_deref()
+    }
+
     /// Advances one step; returns the termination reason once the simulation has stopped.
     pub fn step(&mut self) -> Option<TerminationReason> {
         if let Some(reason) = self.termination {
             return Some(reason);
         }
         let dt = self.planner.params().dt;
-        let t0 = self.planner.time_s();
-        // Inputs are ours and finite, so the planner cannot refuse them.
-        if self.planner.command(&self.positions, &self.velocities, &mut self.commands).is_err() {
-            self.termination = Some(TerminationReason::MaxSteps);
+        let t0 = self.time_s;
+        // Inputs are ours and finite, so the planner does not refuse them; should it, the run
+        // ends saying so.
+        if let Err(e) = self.planner.command(t0, &self.positions, &self.velocities, &mut self.commands) {
+            self.planner_error = Some(e.to_string());
+            self.termination = Some(TerminationReason::PlannerError);
             return self.termination;
         }
         // The leader sets off at the time of the positions that command received.
@@ -178,11 +203,15 @@ impl Simulation {
             self.departed_step = Some(self.step);
         }
         self.previous.copy_from_slice(&self.positions);
-        for ((x, v), &cmd) in self.positions.iter_mut().zip(&mut self.velocities).zip(&self.commands) {
-            *v = cmd;
-            *x += cmd * dt;
+        for ((x, v), cmd) in self.positions.iter_mut().zip(&mut self.velocities).zip(&self.commands) {
+            *v = cmd.velocity;
+            *x += cmd.velocity * dt;
         }
         self.step += 1;
+        let t1 = t0 + dt;
+        self.time_s = t1;
+        // The goals and moving obstacles at the time of the new positions.
+        self.planner.set_time(t1);
         // The planner's neighbour lists were just brought up to date at `previous`.
         self.metrics.observe_sharing(
             self.step,
@@ -192,7 +221,6 @@ impl Simulation {
             self.planner.obstacles(),
             self.planner.neighbour_lists(),
         );
-        let t1 = self.planner.time_s();
         self.metrics.observe_moving(&self.previous, &self.positions, t0, t1, self.planner.moving_obstacles());
         self.formation_error.observe(self.planner.departed_s().is_some(), self.planner.goals(), &self.positions);
         self.record(None);
@@ -264,7 +292,7 @@ impl Simulation {
             TerminationReason::Blocked => {
                 self.planner.blocked().zip(&self.ids).filter(|(b, _)| *b).map(|(_, id)| id.clone()).collect()
             }
-            TerminationReason::AllReached | TerminationReason::MaxSteps => Vec::new(),
+            TerminationReason::AllReached | TerminationReason::MaxSteps | TerminationReason::PlannerError => Vec::new(),
         }
     }
 

@@ -42,7 +42,7 @@ impl Simulation {
                     shortcut(
                         &trajectory.path(i),
                         self.planner.all_obstacles(),
-                        params.safety_radius,
+                        self.planner.limits()[i].safety_radius,
                         params.shortcut_buffer,
                     )
                 })
@@ -130,17 +130,25 @@ impl Simulation {
                     .get(i)
                     .filter(|s| {
                         s.keeps_buffer
-                            && self.clear_of_moving_obstacles(&s.points)
+                            && self.clear_of_moving_obstacles(i, &s.points)
                             && !self.formation.as_ref().is_some_and(|f| f.moves_drone(i))
                     })
                     .map(|s| s.points.clone())
             })
             .collect();
+        // One set of limits for the swarm: with drones of their own limits, the most cautious
+        // (the largest radius, the lowest speed and acceleration), which every drone can fly
+        // and which keeps every pair apart.
+        let limits = self.planner.limits();
+        let fold = |f: fn(&crate::DroneLimits) -> Real, pick: fn(Real, Real) -> Real| {
+            limits.iter().map(f).reduce(pick).unwrap_or_else(|| f(&params.drone_limits()))
+        };
+        let safety_radius = fold(|l| l.safety_radius, Real::max);
         let limits = TimingLimits {
-            safety_radius: params.safety_radius,
-            max_speed: params.max_speed,
-            max_accel: params.max_accel,
-            reach: params.influence_distance + 2.0 * params.safety_radius,
+            safety_radius,
+            max_speed: fold(|l| l.max_speed, Real::min),
+            max_accel: fold(|l| l.max_accel, Real::min),
+            reach: params.influence_distance + 2.0 * safety_radius,
         };
         time_swarm(&via_points, &flown, self.metrics.min_separation, limits)
     }
@@ -148,9 +156,9 @@ impl Simulation {
     /// Whether a shortened path keeps the shortcut buffer from everything the moving obstacles
     /// sweep. Its new segments always do; a flown step inside a swept region was clear only at
     /// the time it was flown, so such a path is not retimed: the drone keeps its flown timing.
-    fn clear_of_moving_obstacles(&self, points: &[Vec3]) -> bool {
+    fn clear_of_moving_obstacles(&self, drone: usize, points: &[Vec3]) -> bool {
         let params = self.planner.params();
-        let need = params.safety_radius + params.shortcut_buffer;
+        let need = self.planner.limits()[drone].safety_radius + params.shortcut_buffer;
         path_clear_of_sweeps(self.planner.moving_obstacles().map(|(_, o)| o), points, need)
     }
 

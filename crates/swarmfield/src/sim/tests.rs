@@ -89,3 +89,18 @@ fn issue_11_shortcut_keeps_buffer_is_null_without_a_shortcut() {
     let outcome = Simulation::new(&s, SimOptions { record: Record::None, ..SimOptions::default() }).run();
     assert_eq!(outcome.report.shortcut_keeps_buffer, None);
 }
+
+/// Issue 16: a step the planner refuses ends the run as `planner_error` with the reason kept,
+/// where it used to be reported as `max_steps`.
+#[test]
+fn issue16_a_refused_step_ends_the_run_as_a_planner_error() {
+    let s = bundled("paper", Method::Escape);
+    let mut sim = Simulation::new(&s, SimOptions::default());
+    assert!(sim.step().is_none());
+    // A state no integrator of ours produces.
+    sim.positions[2].x = Real::NAN;
+    assert_eq!(sim.step(), Some(crate::TerminationReason::PlannerError));
+    assert!(sim.planner_error().is_some_and(|e| e.contains("positions[2]")), "{:?}", sim.planner_error());
+    let report = sim.finish().report;
+    assert_eq!((report.termination.as_str(), report.success, report.steps), ("planner_error", false, 1));
+}
