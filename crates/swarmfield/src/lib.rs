@@ -24,7 +24,13 @@
 //! - `scenes` (default): the scene generators ([`generate`]) and the synthetic benchmark swarm
 //!   ([`mod@bench`]) used by `swarmfield gen`, `sweep` and `bench`, the benchmarks and the oracle
 //!   tests. They are fixtures for studies, not part of planning, so a lean build
-//!   (`default-features = false`) leaves them out.
+//!   (`default-features = false`) leaves them out;
+//! - `io` (default): scenario files, TOML and JSON text with located problems and overrides
+//!   (`toml`, `serde_json`, `strsim`). A lean build plans from a [`scenario::ScenarioFile`]
+//!   value validated by [`Scenario::from_file`] (the same rules), or from parts with the online
+//!   [`Planner`], so a flight stack embeds the planner without the file formats. The
+//!   formation assignment's Hungarian algorithm (`pathfinding`) stays: it is planning, not a
+//!   format.
 
 // The core's own oracle tests build their scenes on the benchmark swarm, in every build.
 #[cfg(any(test, feature = "scenes"))]

@@ -7,10 +7,14 @@
 pub mod checks;
 mod file;
 mod formation;
+#[cfg(feature = "io")]
 mod keys;
+#[cfg(feature = "io")]
 mod load;
+#[cfg(feature = "io")]
 mod overrides;
 mod shapes;
+#[cfg(feature = "io")]
 mod tree;
 mod validate;
 mod world;
@@ -20,7 +24,9 @@ pub use file::{
     BoundsFile, DistanceOrOff, DroneFile, FormationFile, HeightOrNone, ObstacleFile, PlannerFile, ScenarioFile,
     WorldFile,
 };
+#[cfg(feature = "io")]
 pub use load::{Format, MAX_FILE_BYTES};
+#[cfg(feature = "io")]
 pub use overrides::Override;
 pub use validate::{
     MAX_DRONES, MAX_MAGNITUDE, MAX_OBSTACLES, MAX_RECORDED_SAMPLES, MAX_STEPS, MIN_INFLUENCE_DISTANCE,
@@ -33,6 +39,7 @@ use crate::formation::Formation;
 use crate::math::Vec3;
 use crate::params::{DroneLimits, PlannerParams};
 use serde::Serialize;
+#[cfg(feature = "io")]
 use std::path::Path;
 
 /// One drone of the swarm.
@@ -75,6 +82,7 @@ impl Scenario {
     /// # Errors
     /// [`crate::Error::Io`], [`crate::Error::UnsupportedFormat`], [`crate::Error::Parse`] or
     /// [`crate::Error::Invalid`] listing every problem.
+    #[cfg(feature = "io")]
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         load::from_path(path.as_ref(), &[])
     }
@@ -95,6 +103,7 @@ impl Scenario {
     ///
     /// # Errors
     /// As [`Scenario::from_path`].
+    #[cfg(feature = "io")]
     pub fn from_path_with(path: impl AsRef<Path>, overrides: &[Override]) -> Result<Self> {
         load::from_path(path.as_ref(), overrides)
     }
@@ -115,6 +124,7 @@ impl Scenario {
     ///
     /// # Errors
     /// [`crate::Error::Parse`] or [`crate::Error::Invalid`].
+    #[cfg(feature = "io")]
     pub fn from_str_as(text: &str, format: Format, source_name: &str) -> Result<Self> {
         load::from_text(text, format, source_name, &[])
     }
@@ -143,6 +153,7 @@ impl Scenario {
     ///
     /// # Errors
     /// [`crate::Error::Invalid`] listing every problem.
+    #[cfg(feature = "io")]
     pub fn from_file_with(file: &ScenarioFile, source_name: &str, overrides: &[Override]) -> Result<Self> {
         load::from_file(file, source_name, overrides)
     }
