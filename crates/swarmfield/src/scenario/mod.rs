@@ -129,6 +129,23 @@ impl Scenario {
         load::from_text(text, format, source_name, &[])
     }
 
+    /// Parses scenario text, applies `overrides` to it (in order) and validates the result, as
+    /// [`Scenario::from_path_with`] does for a file.
+    ///
+    /// ```
+    /// use swarmfield::{Scenario, scenario::{Format, Override}};
+    /// let text = "[[drones]]\nstart = [0.0, 0.0, 0.0]\ngoal = [5.0, 0.0, 0.0]\n";
+    /// let s = Scenario::from_str_with(text, Format::Toml, "x.toml", &[Override::parse("seed=4").unwrap()]).unwrap();
+    /// assert_eq!(s.seed, 4);
+    /// ```
+    ///
+    /// # Errors
+    /// [`crate::Error::Parse`] or [`crate::Error::Invalid`].
+    #[cfg(feature = "io")]
+    pub fn from_str_with(text: &str, format: Format, source_name: &str, overrides: &[Override]) -> Result<Self> {
+        load::from_text(text, format, source_name, overrides)
+    }
+
     /// Validates an in-memory scenario file.
     ///
     /// # Errors
