@@ -1,12 +1,25 @@
 #!/usr/bin/env bash
 # Runs every test of the project: the Rust workspace (unit, property, integration and doc
-# tests) and the browser tests of the replay page. Installs what the browser tests need when it
-# is missing (Debian's chromium, playwright-core from npm), so it works on a fresh machine.
+# tests), the Python package's tests and the browser tests of the replay page. Installs what
+# they need when it is missing (a virtual environment with numpy, pytest and maturin from PyPI;
+# Debian's chromium, playwright-core from npm), so it works on a fresh machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo test --workspace --all-targets --locked
 cargo test --workspace --doc --locked
+
+# The Python package (crates/swarmfield-py): built into a virtual environment under target/
+# with what its tests need from PyPI (numpy, pytest, maturin), then its pytest suite, which
+# also compares `plan` with the release binary's `run --json`.
+cargo build --release --locked -q -p swarmfield-cli
+venv=target/pyenv
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install -q --disable-pip-version-check numpy pytest "maturin>=1.9.4,<2"
+"$venv/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps ./crates/swarmfield-py
+"$venv/bin/python" -m pytest -q crates/swarmfield-py/tests
 
 if [ -f tests/browser/package.json ]; then
   if [ ! -x /usr/bin/chromium ] && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then

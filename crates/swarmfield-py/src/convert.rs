@@ -17,32 +17,11 @@ use swarmfield::Vec3;
 /// Deepest nesting of a value given from Python.
 pub const MAX_DEPTH: usize = 64;
 
-/// A JSON value as the Python object it reads as (dict, list, int, float, str, bool, None).
-pub fn to_python<'py>(py: Python<'py>, value: &Value) -> PyResult<Bound<'py, PyAny>> {
-    Ok(match value {
-        Value::Null => py.None().into_bound(py),
-        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
-        Value::Number(n) => match (n.as_u64(), n.as_i64()) {
-            (Some(u), _) => u.into_pyobject(py)?.into_any(),
-            (None, Some(i)) => i.into_pyobject(py)?.into_any(),
-            (None, None) => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
-        },
-        Value::String(s) => PyString::new(py, s).into_any(),
-        Value::Array(items) => {
-            let list = PyList::empty(py);
-            for item in items {
-                list.append(to_python(py, item)?)?;
-            }
-            list.into_any()
-        }
-        Value::Object(map) => {
-            let dict = PyDict::new(py);
-            for (k, v) in map {
-                dict.set_item(k, to_python(py, v)?)?;
-            }
-            dict.into_any()
-        }
-    })
+/// A serialisable value as the Python object its JSON reads as (dicts keep the fields' order,
+/// floats round-trip exactly: the text is the shortest that reads back to the same float).
+pub fn to_python<'py, T: serde::Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(format!("cannot convert: {e}")))?;
+    py.import("json")?.call_method1("loads", (text,))
 }
 
 /// A Python value as JSON: dicts with string keys, lists and tuples, numbers (numpy scalars and

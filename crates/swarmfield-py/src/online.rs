@@ -3,7 +3,7 @@
 use crate::convert::{point, points, points_array, to_python};
 use crate::plan::configured;
 use crate::scenario::Scenario;
-use crate::{ScenarioError, scenario_error};
+use crate::scenario_error;
 use numpy::PyArray2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -214,8 +214,7 @@ impl Planner {
     /// Each drone's limits: dicts of `safety_radius`, `max_speed`, `max_accel`.
     #[getter]
     fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let value = serde_json::to_value(self.inner.limits()).map_err(|e| ScenarioError::new_err(e.to_string()))?;
-        to_python(py, &value)
+        to_python(py, self.inner.limits())
     }
 
     fn __len__(&self) -> usize {

@@ -51,9 +51,7 @@ pub(crate) fn parse_method(name: &str) -> PyResult<Method> {
 
 /// The report of `run --json` as a Python dict.
 pub(crate) fn report_dict<'py>(py: Python<'py>, outcome: &PlanOutcome) -> PyResult<Bound<'py, PyAny>> {
-    let value = serde_json::to_value(&outcome.report)
-        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("cannot convert the report: {e}")))?;
-    to_python(py, &value)
+    to_python(py, &outcome.report)
 }
 
 #[pyfunction]

@@ -49,10 +49,6 @@ pub(crate) fn generated(
         .map_err(|e| scenario_error(py, &e))
 }
 
-fn json_of<T: serde::Serialize>(value: &T) -> PyResult<serde_json::Value> {
-    serde_json::to_value(value).map_err(|e| PyValueError::new_err(format!("cannot convert: {e}")))
-}
-
 impl Scenario {
     fn text(py: Python<'_>, text: &str, format: Format, name: &str, overrides: Option<Vec<String>>) -> PyResult<Self> {
         let overrides = parse_overrides(overrides)?;
@@ -165,7 +161,7 @@ impl Scenario {
 
     #[getter]
     fn planner<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &json_of(&self.inner.to_file().planner)?)
+        to_python(py, &self.inner.to_file().planner)
     }
 
     #[getter]
@@ -190,12 +186,12 @@ impl Scenario {
 
     #[getter]
     fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &json_of(&self.inner.to_file().obstacles)?)
+        to_python(py, &self.inner.to_file().obstacles)
     }
 
     /// The resolved scenario as a dict of the file format (every key written out).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &json_of(&self.inner.to_file())?)
+        to_python(py, &self.inner.to_file())
     }
 
     fn __len__(&self) -> usize {

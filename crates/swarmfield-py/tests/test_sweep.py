@@ -1,0 +1,53 @@
+"""`sweep`: one row per (seed, method), shards that concatenate into the whole, values that are
+`plan`'s."""
+
+import pytest
+
+import swarmfield as sf
+
+
+def test_rows_come_in_job_order_with_family_and_seed():
+    rows = sf.sweep("trap", seeds=range(3), methods=["full", "modified"])
+    assert [(r["seed"], r["method"]) for r in rows] == [(s, m) for s in range(3) for m in ("modified", "full")]
+    assert all(r["family"] == "trap" for r in rows)
+    assert sf.sweep("trap", seeds=[5], label="mine")[0]["family"] == "mine"
+
+
+def test_shards_concatenate_into_the_whole():
+    whole = sf.sweep("gnron", seeds=range(5), methods="all", threads=2)
+    assert len(whole) == 20
+    parts = [sf.sweep("gnron", seeds=range(5), methods="all", shard=(k, 3)) for k in (1, 2, 3)]
+    assert sum(parts, []) == whole
+
+
+def test_a_row_is_the_plan_of_its_scene():
+    row = sf.sweep("forest", seeds=[11], methods=["full"])[0]
+    report = sf.plan(sf.Scenario.generate("forest", 11), method="full").report
+    assert {k: v for k, v in row.items() if k != "family"} == report and row["seed"] == 11
+    # Only full records its flight: the other methods have no timed trajectory.
+    escape = sf.sweep("forest", seeds=[11], methods=["escape"])[0]
+    assert escape["trajectory_duration_s"] is None and report["trajectory_duration_s"] is not None
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"shard": (0, 2)},
+        {"shard": (3, 2)},
+        {"threads": 0},
+        {"methods": ["fast"]},
+        {"methods": []},
+        {"overrides": ["planner.method=full"]},
+        {"safety": "on"},
+    ],
+)
+def test_bad_arguments_raise_value_errors(kwargs):
+    with pytest.raises(ValueError):
+        sf.sweep("trap", seeds=range(2), **kwargs)
+
+
+def test_bad_seeds_and_families_raise_value_errors():
+    with pytest.raises(ValueError):
+        sf.sweep("trap", seeds=[-1])
+    with pytest.raises(ValueError):
+        sf.sweep("jungle", seeds=range(2))
