@@ -148,7 +148,7 @@ pub fn point(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec3> {
 /// Points as a `float64` array of shape `(len, 3)`.
 pub fn points_array<'py>(py: Python<'py>, points: &[Vec3]) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let flat: Vec<f64> = points.iter().flat_map(|p| p.to_array()).collect();
-    Ok(PyArray1::from_vec(py, flat).reshape([points.len(), 3])?)
+    PyArray1::from_vec(py, flat).reshape([points.len(), 3])
 }
 
 /// Frames of points (`frames x drones x 3`) as a `float64` array of that shape.

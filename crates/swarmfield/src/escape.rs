@@ -380,7 +380,7 @@ mod tests {
             let steps = 1.0 / f64::from(rate);
             (0..100_000u32)
                 .find(|&k| {
-                    let side = if chatter && (k / rate) % 2 == 0 { 0.05 } else { -0.05 };
+                    let side = if chatter && (k / rate).is_multiple_of(2) { 0.05 } else { -0.05 };
                     let p = Vec3::new(if chatter { side } else { 0.0 }, 0.0, 0.0);
                     m.update(p, goal, 0.1, steps, &stall, &escape, []).1
                 })

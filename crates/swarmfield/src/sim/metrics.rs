@@ -443,7 +443,7 @@ impl MetricsAccumulator {
     /// let ball = |x: f64| Obstacle { shape: Shape::Sphere(Sphere { center: Vec3::X * x, radius: 1.0 }), motion: None };
     /// let mut m = MetricsAccumulator::new(1, config);
     /// let (a, goal) = ([Vec3::ZERO], [Vec3::X * 50.0]);
-    /// m.observe(1, &a, &a, &goal, &[ball(20.0), ball(1.2)]);
+    /// m.observe(1, &a, &a, &goal, &[ball(20.0), ball(-30.0)]);
     /// // Fewer obstacles, and one that touches the drone: the index follows.
     /// m.observe(2, &a, &a, &goal, &[ball(1.2)]);
     /// assert_eq!(m.collisions, 1);
