@@ -125,6 +125,16 @@ fn random_scene(seed: u64, method: Method) -> Option<Scenario> {
             rng.range(-2.0, 2.0)
         );
     }
+    // One scene in three flies in a world: a floor and a ceiling just outside the drones'
+    // heights, and a geofence box around the scene (starts and goals keep their clearance, or
+    // the scene is refused and skipped).
+    if rng.next() < 1.0 / 3.0 {
+        text += &format!(
+            "[world]\nfloor = {:.3}\nceiling = {:.3}\nbounds = {{ min = [-2.0, -9.0, -9.0], max = [24.0, 9.0, 9.0] }}\n",
+            rng.range(-3.5, -2.6),
+            rng.range(2.6, 3.5)
+        );
+    }
     Scenario::from_str_as(&text, Format::Toml, "random.toml").ok()
 }
 
@@ -151,7 +161,7 @@ fn the_filter_never_collides_in_generated_scenes_of_every_family() {
 
 #[test]
 fn the_filter_never_collides_among_random_static_and_moving_obstacles() {
-    let (mut scenes, mut intervened, mut moving, mut unsafe_alone) = (0, 0, 0, 0);
+    let (mut scenes, mut intervened, mut moving, mut walled, mut unsafe_alone) = (0, 0, 0, 0, 0);
     for seed in 0..160 {
         let method = if seed % 2 == 0 { Method::Classical } else { Method::Full };
         let Some(mut scenario) = random_scene(seed, method) else { continue };
@@ -160,13 +170,16 @@ fn the_filter_never_collides_among_random_static_and_moving_obstacles() {
         scenes += 1;
         intervened += usize::from(report.drones.iter().any(|d| d.filter_interventions > 0));
         moving += usize::from(scenario.obstacles.iter().any(|o| o.motion.is_some()));
+        walled += usize::from(!scenario.world.is_unbounded());
         // The same scene without the filter: the guarantee must be the filter's.
         scenario.params.safety = SafetyMode::Off;
         unsafe_alone += usize::from(fly(&scenario).collisions > 0);
     }
-    let counts = format!("{scenes} scenes, {intervened} filtered, {moving} moving, {unsafe_alone} collide unfiltered");
+    let counts = format!(
+        "{scenes} scenes, {intervened} filtered, {moving} moving, {walled} in a world, {unsafe_alone} collide unfiltered"
+    );
     eprintln!("{counts}");
-    assert!(scenes >= 100 && intervened >= 30 && moving >= 60 && unsafe_alone >= 15, "{counts}");
+    assert!(scenes >= 100 && intervened >= 30 && moving >= 60 && walled >= 30 && unsafe_alone >= 15, "{counts}");
 }
 
 #[test]
@@ -241,4 +254,18 @@ fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
         }
     }
     assert!(checked >= 32, "{checked} pinned runs");
+}
+
+#[test]
+fn a_wedge_on_a_route_past_a_pole_flies_home_without_a_collision() {
+    // scenarios/street.toml: the pole stands on the route line. The field alone grazes it (the
+    // goal weight, small near a moving slot, weakens the pole's repulsion); the filter does not.
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/street.toml");
+    let mut scenario = Scenario::from_path(root).unwrap();
+    let report = fly(&scenario);
+    assert_safe(&report, &scenario);
+    assert!(report.success, "{report:?}");
+    assert!(report.drones.iter().any(|d| d.filter_interventions > 0));
+    scenario.params.safety = SafetyMode::Off;
+    assert!(fly(&scenario).collisions > 0, "without the filter the scene collides");
 }
