@@ -133,6 +133,9 @@ pub struct Planner {
     tracked: Tracked,
     /// The time of the last command (s).
     last_command_s: Option<Real>,
+    /// The velocity commands of a step, before they become [`Command`]s (kept for its
+    /// allocation).
+    velocities: Vec<Vec3>,
 }
 
 /// Intervals within this much (relative to the clock, at least to `dt`) of `dt` count as `dt`.
@@ -255,6 +258,7 @@ impl Planner {
             schedule: Schedule::new(formation),
             tracked: Tracked::default(),
             last_command_s: None,
+            velocities: Vec::new(),
         };
         planner.set_time(0.0);
         planner
@@ -428,7 +432,9 @@ impl Planner {
             self.set_time(time_s);
         }
         self.last_command_s = Some(time_s);
-        let mut velocity_commands = vec![Vec3::ZERO; n];
+        let mut velocity_commands = std::mem::take(&mut self.velocities);
+        velocity_commands.clear();
+        velocity_commands.resize(n, Vec3::ZERO);
         self.schedule.depart_when_formed(positions, &self.goals, self.params.goal_tolerance);
         let neighbours = match self.index {
             IndexKind::Grid => {
@@ -495,6 +501,7 @@ impl Planner {
                 .zip(velocities)
                 .map(|(&velocity, &v)| Command { velocity, acceleration: (velocity - v) / dt }),
         );
+        self.velocities = velocity_commands;
         Ok(())
     }
 

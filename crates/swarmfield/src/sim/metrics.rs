@@ -449,23 +449,7 @@ impl MetricsAccumulator {
     /// assert_eq!(m.collisions, 1);
     /// ```
     pub fn observe(&mut self, steps_done: usize, old: &[Vec3], new: &[Vec3], goals: &[Vec3], obstacles: &[Obstacle]) {
-        self.observe_checked(steps_done, old, new, goals, obstacles, None, true);
-    }
-
-    /// [`MetricsAccumulator::observe`], finding drone pairs through `shared` lists (the
-    /// planner's) when they cover the pair reach at `old`, else through the metrics' own. The
-    /// caller's obstacles are those of every earlier call (a simulation's), so only their
-    /// number is checked against the index.
-    pub(crate) fn observe_sharing(
-        &mut self,
-        steps_done: usize,
-        old: &[Vec3],
-        new: &[Vec3],
-        goals: &[Vec3],
-        obstacles: &[Obstacle],
-        shared: Option<&NeighbourLists>,
-    ) {
-        self.observe_checked(steps_done, old, new, goals, obstacles, shared, false);
+        self.observe_sharing(steps_done, old, new, goals, obstacles, None, true);
     }
 
     /// Brings the obstacle index up to date for `obstacles` (comparing every box when
@@ -483,8 +467,13 @@ impl MetricsAccumulator {
         }
     }
 
+    /// [`MetricsAccumulator::observe`], finding drone pairs through `shared` lists (the
+    /// planner's) when they cover the pair reach at `old`, else through the metrics' own. The
+    /// obstacles' boxes are compared with the indexed ones when `compare_boxes`; a caller whose
+    /// obstacles are those of every earlier call (a simulation's) has only their number
+    /// checked.
     #[expect(clippy::too_many_arguments, reason = "observe's inputs, the shared lists and the check")]
-    fn observe_checked(
+    pub(crate) fn observe_sharing(
         &mut self,
         steps_done: usize,
         old: &[Vec3],

@@ -220,6 +220,7 @@ impl Simulation {
             self.planner.goals(),
             self.planner.obstacles(),
             self.planner.neighbour_lists(),
+            false,
         );
         self.metrics.observe_moving(&self.previous, &self.positions, t0, t1, self.planner.moving_obstacles());
         self.formation_error.observe(self.planner.departed_s().is_some(), self.planner.goals(), &self.positions);
