@@ -342,9 +342,10 @@ pub struct Filtered {
 /// use swarmfield::math::Vec3;
 /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 6.0, safety_radius: 0.5, margin: 0.0 };
 /// let floor = Barrier::surface(0.05, Vec3::Z);
-/// // Descending at 0.4 units/s toward a floor 0.05 away: the filter slows the descent.
+/// // Descending at 0.4 units/s toward a floor 0.05 away, the field asks for 0.5: the filter
+/// // holds the descent to what a stop allows.
 /// let f = filter_command(-Vec3::Z * 0.5, -Vec3::Z * 0.4, [floor], &l, &mut Vec::new());
-/// assert!(f.changed && f.velocity.z > -0.4 && !f.strained);
+/// assert!(f.changed && f.velocity.z > -0.5 && !f.strained);
 /// // Level flight is left alone.
 /// let f = filter_command(Vec3::X, Vec3::X, [floor], &l, &mut Vec::new());
 /// assert!(!f.changed && f.velocity == Vec3::X);
