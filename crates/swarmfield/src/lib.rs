@@ -24,7 +24,13 @@
 //! - `scenes` (default): the scene generators ([`generate`]) and the synthetic benchmark swarm
 //!   ([`mod@bench`]) used by `swarmfield gen`, `sweep` and `bench`, the benchmarks and the oracle
 //!   tests. They are fixtures for studies, not part of planning, so a lean build
-//!   (`default-features = false`) leaves them out.
+//!   (`default-features = false`) leaves them out;
+//! - `io` (default): scenario files, TOML and JSON text with located problems and overrides
+//!   (`toml`, `serde_json`, `strsim`). A lean build plans from a [`scenario::ScenarioFile`]
+//!   value validated by [`Scenario::from_file`] (the same rules), or from parts with the online
+//!   [`Planner`], so a flight stack embeds the planner without the file formats. The
+//!   formation assignment's Hungarian algorithm (`pathfinding`) stays: it is planning, not a
+//!   format.
 
 // The core's own oracle tests build their scenes on the benchmark swarm, in every build.
 #[cfg(any(test, feature = "scenes"))]
@@ -50,9 +56,14 @@ pub mod sim;
 pub mod spatial;
 pub mod timing;
 
+/// The vector library of the API, re-exported so that users name the very version the crate
+/// uses (`swarmfield::glam::DVec3` is [`Vec3`]) without pinning it themselves.
+pub use glam;
+
 pub use error::{Error, Problem, Result};
-pub use params::{Method, PlannerParams};
-pub use planner::Planner;
+pub use math::{Real, Vec3};
+pub use params::{DroneLimits, Method, PlannerParams};
+pub use planner::{Command, Planner, TrackedObstacle};
 pub use report::{DroneReport, RunReport, SlotReport};
 pub use scenario::Scenario;
 pub use sim::{PlanOutcome, SimOptions, Simulation, TerminationReason, plan};

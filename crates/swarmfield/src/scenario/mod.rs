@@ -4,12 +4,17 @@
 //! can rely on finite numbers, positive radii and gains, and starts and goals clear of
 //! obstacles, of the world's surfaces ([`World`], `[world]`) and of each other.
 
+pub mod checks;
 mod file;
 mod formation;
+#[cfg(feature = "io")]
 mod keys;
+#[cfg(feature = "io")]
 mod load;
+#[cfg(feature = "io")]
 mod overrides;
 mod shapes;
+#[cfg(feature = "io")]
 mod tree;
 mod validate;
 mod world;
@@ -19,7 +24,9 @@ pub use file::{
     BoundsFile, DistanceOrOff, DroneFile, FormationFile, HeightOrNone, ObstacleFile, PlannerFile, ScenarioFile,
     WorldFile,
 };
+#[cfg(feature = "io")]
 pub use load::{Format, MAX_FILE_BYTES};
+#[cfg(feature = "io")]
 pub use overrides::Override;
 pub use validate::{
     MAX_DRONES, MAX_MAGNITUDE, MAX_OBSTACLES, MAX_RECORDED_SAMPLES, MAX_STEPS, MIN_INFLUENCE_DISTANCE,
@@ -30,8 +37,9 @@ pub use world::World;
 use crate::error::Result;
 use crate::formation::Formation;
 use crate::math::Vec3;
-use crate::params::PlannerParams;
+use crate::params::{DroneLimits, PlannerParams};
 use serde::Serialize;
+#[cfg(feature = "io")]
 use std::path::Path;
 
 /// One drone of the swarm.
@@ -43,6 +51,9 @@ pub struct Drone {
     pub start: Vec3,
     /// Goal position (world units); for a formation drone, its slot at the end of the route.
     pub goal: Vec3,
+    /// Its own safety radius, speed and acceleration limits (the planner's unless the
+    /// `[[drones]]` entry sets them).
+    pub limits: DroneLimits,
 }
 
 /// A validated scenario.
@@ -71,6 +82,7 @@ impl Scenario {
     /// # Errors
     /// [`crate::Error::Io`], [`crate::Error::UnsupportedFormat`], [`crate::Error::Parse`] or
     /// [`crate::Error::Invalid`] listing every problem.
+    #[cfg(feature = "io")]
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         load::from_path(path.as_ref(), &[])
     }
@@ -91,6 +103,7 @@ impl Scenario {
     ///
     /// # Errors
     /// As [`Scenario::from_path`].
+    #[cfg(feature = "io")]
     pub fn from_path_with(path: impl AsRef<Path>, overrides: &[Override]) -> Result<Self> {
         load::from_path(path.as_ref(), overrides)
     }
@@ -111,8 +124,26 @@ impl Scenario {
     ///
     /// # Errors
     /// [`crate::Error::Parse`] or [`crate::Error::Invalid`].
+    #[cfg(feature = "io")]
     pub fn from_str_as(text: &str, format: Format, source_name: &str) -> Result<Self> {
         load::from_text(text, format, source_name, &[])
+    }
+
+    /// Parses scenario text, applies `overrides` to it (in order) and validates the result, as
+    /// [`Scenario::from_path_with`] does for a file.
+    ///
+    /// ```
+    /// use swarmfield::{Scenario, scenario::{Format, Override}};
+    /// let text = "[[drones]]\nstart = [0.0, 0.0, 0.0]\ngoal = [5.0, 0.0, 0.0]\n";
+    /// let s = Scenario::from_str_with(text, Format::Toml, "x.toml", &[Override::parse("seed=4").unwrap()]).unwrap();
+    /// assert_eq!(s.seed, 4);
+    /// ```
+    ///
+    /// # Errors
+    /// [`crate::Error::Parse`] or [`crate::Error::Invalid`].
+    #[cfg(feature = "io")]
+    pub fn from_str_with(text: &str, format: Format, source_name: &str, overrides: &[Override]) -> Result<Self> {
+        load::from_text(text, format, source_name, overrides)
     }
 
     /// Validates an in-memory scenario file.
@@ -139,6 +170,7 @@ impl Scenario {
     ///
     /// # Errors
     /// [`crate::Error::Invalid`] listing every problem.
+    #[cfg(feature = "io")]
     pub fn from_file_with(file: &ScenarioFile, source_name: &str, overrides: &[Override]) -> Result<Self> {
         load::from_file(file, source_name, overrides)
     }
