@@ -146,7 +146,7 @@ fn the_filter_never_collides_in_generated_scenes_of_every_family() {
         }
     }
     // Classical APF alone collides in the swap and trap families: the filter had work to do.
-    assert!(scenes == 144 && intervened >= 20, "{intervened} of {scenes} scenes needed the filter");
+    assert!(scenes == Family::ALL.len() * 24 && intervened >= 20, "{intervened} of {scenes} scenes needed the filter");
 }
 
 #[test]

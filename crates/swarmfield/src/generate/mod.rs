@@ -29,11 +29,13 @@
 //! | `forest` | K drones cross a cube of side L filled with M random spheres |
 //! | `swap` | K drones on a circle (or sphere) of diameter L fly to the antipodal points |
 //! | `corridor` | a closed wall of overlapping spheres with one round gap a drone fits through with margin |
+//! | `sphere` | the crowd crossing: K drones on a Fibonacci sphere fly to the antipodal points, with the crossing's planner settings |
 
 mod corridor;
 mod forest;
 mod gnron;
 mod paper;
+mod sphere;
 mod swap;
 mod trap;
 
@@ -66,11 +68,14 @@ pub enum Family {
     Swap,
     /// A wall of spheres with one gap.
     Corridor,
+    /// The crowd crossing: drones on a Fibonacci sphere swap to the antipodal points.
+    Sphere,
 }
 
 impl Family {
     /// Every family, in documentation order.
-    pub const ALL: [Self; 6] = [Self::Paper, Self::Gnron, Self::Trap, Self::Forest, Self::Swap, Self::Corridor];
+    pub const ALL: [Self; 7] =
+        [Self::Paper, Self::Gnron, Self::Trap, Self::Forest, Self::Swap, Self::Corridor, Self::Sphere];
 
     /// The family's name on the command line and in sweep output.
     ///
@@ -86,6 +91,7 @@ impl Family {
             Self::Forest => "forest",
             Self::Swap => "swap",
             Self::Corridor => "corridor",
+            Self::Sphere => "sphere",
         }
     }
 
@@ -120,7 +126,7 @@ pub struct GenOptions {
     pub drones: Option<usize>,
     /// Number of obstacles (for `trap`, `swap` and `corridor`: extra random spheres).
     pub obstacles: Option<usize>,
-    /// Volume size L (world units): flight length, cube side or circle diameter.
+    /// Volume size L (world units): flight length, cube side or circle diameter (`sphere`: the radius).
     pub size: Option<Real>,
     /// Smallest obstacle radius (world units).
     pub radius_min: Option<Real>,
@@ -196,6 +202,7 @@ pub fn generate(family: Family, seed: u64, options: &GenOptions) -> Result<Scena
         Family::Forest => forest::generate(&mut rng, options)?,
         Family::Swap => swap::generate(&mut rng, options)?,
         Family::Corridor => corridor::generate(&mut rng, options)?,
+        Family::Sphere => sphere::generate(&mut rng, seed, options)?,
     };
     scene.name = format!("{}-{seed}", family.name());
     Ok(scene.into_file(seed, options.paper_weight, family == Family::Paper))
@@ -246,6 +253,8 @@ struct Scene {
     spheres: Vec<(Vec3, Real)>,
     starts: Vec<Vec3>,
     goals: Vec<Vec3>,
+    /// Planner keys the family sets (the rest keep the planner's defaults).
+    planner: PlannerFile,
 }
 
 impl Scene {
@@ -323,7 +332,7 @@ impl Scene {
 
     fn into_file(self, seed: u64, paper_weight: bool, paper_gains: bool) -> ScenarioFile {
         let d = PlannerParams::default();
-        let mut planner = PlannerFile::default();
+        let mut planner = self.planner;
         if paper_gains {
             planner.attractive_gain = Some(d.attractive_gain);
             planner.obstacle_gain = Some(d.obstacle_gain);
@@ -363,6 +372,16 @@ impl Scene {
             ..ScenarioFile::default()
         }
     }
+}
+
+/// Point `k` of the Fibonacci lattice of `n` points on the unit sphere: `z = 1 - (2k + 1) / n`
+/// evenly spaced, longitude `k` golden angles `pi (3 - sqrt 5)` plus `phase` (radians).
+fn fibonacci_point(k: usize, n: usize, phase: Real) -> Vec3 {
+    let (k, n) = (k as Real, n as Real);
+    let z = 1.0 - (2.0 * k + 1.0) / n;
+    let phi = k * std::f64::consts::PI * (3.0 - 5f64.sqrt()) + phase;
+    let s = (1.0 - z * z).max(0.0).sqrt();
+    Vec3::new(s * phi.cos(), s * phi.sin(), z)
 }
 
 /// Rounds to 6 decimals so files stay readable; the placement margin (0.1) covers the change.

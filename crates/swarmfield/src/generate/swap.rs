@@ -4,7 +4,7 @@
 //! instead (Fibonacci points under a random rotation). `--obstacles M` (default 0) adds `M`
 //! random spheres (radii in `[0.5, 1.5]`) inside the ball of diameter `L / 2` about the centre.
 
-use super::{GenOptions, Resolved, Scene, SceneRng};
+use super::{GenOptions, Resolved, Scene, SceneRng, fibonacci_point};
 use crate::error::Result;
 use crate::math::Vec3;
 
@@ -21,11 +21,7 @@ pub(super) fn generate(rng: &mut SceneRng, options: &GenOptions) -> Result<Scene
     for i in 0..o.drones {
         let k = i as f64;
         let dir = if on_sphere {
-            // Fibonacci lattice: z evenly spaced, longitude by the golden angle.
-            let z = 1.0 - (2.0 * k + 1.0) / n;
-            let phi = k * std::f64::consts::PI * (3.0 - 5f64.sqrt()) + phase;
-            let s = (1.0 - z * z).max(0.0).sqrt();
-            rotation * Vec3::new(s * phi.cos(), s * phi.sin(), z)
+            rotation * fibonacci_point(i, o.drones, phase)
         } else {
             let phi = phase + std::f64::consts::TAU * k / n;
             Vec3::new(phi.cos(), phi.sin(), 0.0)
