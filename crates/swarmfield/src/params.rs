@@ -2,11 +2,11 @@
 //!
 //! Defaults are the paper's (section 3): `eta = 20`, `k1 = 9`, `k2 = 8`, `p = 3`, `rho0 = 3`,
 //! safety radius `0.5`. Parameters the paper leaves open (kinematics, stall detection, escape,
-//! shortcut buffer, goal-weight saturation) have documented defaults chosen in
-//! `docs/ALGORITHM.md`.
+//! shortcut buffer, goal-weight saturation, the safety filter's reciprocal constraints) have
+//! documented defaults chosen in `docs/ALGORITHM.md`.
 
 use crate::math::Real;
-use crate::safety::{SafetyLimits, SafetyMode};
+use crate::safety::{ReciprocalRule, SafetyLimits, SafetyMode};
 use serde::{Deserialize, Serialize};
 
 /// Which of the paper's four stages to run.
@@ -111,6 +111,20 @@ pub struct EscapeParams {
     pub max_steps: usize,
 }
 
+/// The safety filter's reciprocal constraints between drones ([`crate::safety::ReciprocalRule`]);
+/// they act only with `safety = "filter"`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReciprocalParams {
+    /// Time horizon `T` (s) within which a pair that keeps to its half-spaces cannot meet;
+    /// `None`: no reciprocal constraints (the filter keeps its braking barriers only).
+    pub horizon_s: Option<Real>,
+    /// Neighbours within this clearance (world units, between safety balls) get a constraint.
+    pub distance: Real,
+    /// Sidestep bias `sigma >= 0`: how strongly every pair is turned to pass on its right
+    /// about `+z` (`0`: the side of the constraint's own geometry).
+    pub sidestep: Real,
+}
+
 /// All planner parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlannerParams {
@@ -151,6 +165,8 @@ pub struct PlannerParams {
     pub escape: EscapeParams,
     /// Shortcut buffer (l0 in the paper), world units of clearance kept beyond the safety radius.
     pub shortcut_buffer: Real,
+    /// Reciprocal constraints of the safety filter.
+    pub reciprocal: ReciprocalParams,
 }
 
 impl PlannerParams {
@@ -169,6 +185,25 @@ impl PlannerParams {
             max_speed: self.max_speed,
             max_accel: self.max_accel,
             safety_radius: self.safety_radius,
+        })
+    }
+
+    /// The rule of the filter's reciprocal constraints, or `None` when the filter is off or
+    /// `reciprocal.horizon_s` is `None`. The horizon is at least one step `dt`.
+    ///
+    /// ```
+    /// use swarmfield::PlannerParams;
+    /// let rule = PlannerParams::default().reciprocal_rule().unwrap();
+    /// assert_eq!((rule.contact, rule.horizon_s, rule.sidestep), (1.0, 5.0, 1.0));
+    /// ```
+    #[must_use]
+    pub fn reciprocal_rule(&self) -> Option<ReciprocalRule> {
+        let horizon_s = self.reciprocal.horizon_s.filter(|_| self.safety == SafetyMode::Filter)?;
+        Some(ReciprocalRule {
+            contact: 2.0 * self.safety_radius,
+            horizon_s: horizon_s.max(self.dt),
+            dt: self.dt,
+            sidestep: self.reciprocal.sidestep,
         })
     }
 }
@@ -200,6 +235,7 @@ impl Default for PlannerParams {
             },
             escape: EscapeParams { gain: 40.0, radius: 2.0, max_steps: 200 },
             shortcut_buffer: 0.2,
+            reciprocal: ReciprocalParams { horizon_s: Some(5.0), distance: 1.0, sidestep: 1.0 },
         }
     }
 }

@@ -240,3 +240,24 @@ fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
     }
     assert!(checked >= 32, "{checked} pinned runs");
 }
+
+#[test]
+fn issue12_the_crowd_crossing_of_100_drones_flows_without_contact() {
+    // `gen sphere`: 100 drones on a Fibonacci sphere of radius 10 swap to the antipodes, every
+    // path through the centre at once; the planner's defaults otherwise (filter on).
+    let file = generate(Family::Sphere, 0, &GenOptions::default()).unwrap();
+    let mut scenario = Scenario::from_file(&file, "sphere-0").unwrap();
+    let report = fly(&scenario);
+    assert_safe(&report, &scenario);
+    assert!(report.success && report.drones_reached == 100, "{report:?}");
+    // RVO2-3D, the reference for crowds, needs 165 steps for this crossing with its default
+    // agents (its driver sphere_crossing, in docs/RESULTS.md); its agents have no acceleration
+    // limit and come within 0.85 of each other, where ours keep 2 r = 1.
+    assert!(report.steps <= 165, "{} steps", report.steps);
+    // Without the reciprocal constraints the same crowd packs at the centre: they are what
+    // makes it flow.
+    scenario.params.reciprocal.horizon_s = None;
+    let packed = fly(&scenario);
+    assert_safe(&packed, &scenario);
+    assert!(packed.steps > report.steps + 20, "{} steps without, {} with", packed.steps, report.steps);
+}

@@ -10,11 +10,19 @@
 //! limit 2, `dt = 0.1`, influence distance 3, method `escape`, and a step budget of six times
 //! the straight flight (`2 R / (v_max dt)` steps), at least 1,000: a crossing that flows takes
 //! two to three times the straight flight, so the budget ends only a crossing that has stopped.
-//! Every other key keeps the planner's default. No obstacles (`--obstacles` must be 0).
+//! The drone gain is the crowd gain, `k2 / R_w^p` for the defaults `k2 = 8`, `p = 3` and goal
+//! weight saturation `R_w = 5` (`0.064`): far from its goal a drone's weight is `R_w^p = 125`,
+//! so a crowd feels its neighbours with the paper's `k2` itself rather than `125 k2`, which
+//! holds neighbours some 2.3 units apart and turns a crowd into a lattice that cannot pass
+//! through itself; the filter's reciprocal constraints and barriers do the avoiding. It is a
+//! rule for any dense swarm under the filter, not a value fitted to this scene (its measured
+//! effect is in `docs/ALGORITHM.md`). Every other key keeps the planner's default. No obstacles
+//! (`--obstacles` must be 0).
 
 use super::{GenOptions, MARGIN, Resolved, Scene, SceneRng, fibonacci_point};
 use crate::error::{Error, Result};
 use crate::math::{Real, Vec3};
+use crate::params::PlannerParams;
 
 /// The crossing's planner settings.
 const SAFETY_RADIUS: Real = 0.5;
@@ -28,6 +36,13 @@ const MIN_STEPS: u64 = 1000;
 /// The default radius for `drones` drones: `max(10, 2.5 sqrt(K / 4 pi))`.
 fn default_radius(drones: usize) -> Real {
     (2.5 * (drones as Real / (4.0 * std::f64::consts::PI)).sqrt()).max(10.0)
+}
+
+/// The crowd gain `k2 / R_w^p` of the planner's defaults (module docs).
+fn crowd_drone_gain() -> Real {
+    let d = PlannerParams::default();
+    let saturation = d.goal_weight_saturation.unwrap_or(1.0);
+    d.drone_gain / saturation.powf(d.goal_exponent)
 }
 
 pub(super) fn generate(rng: &mut SceneRng, seed: u64, options: &GenOptions) -> Result<Scene> {
@@ -63,6 +78,7 @@ pub(super) fn generate(rng: &mut SceneRng, seed: u64, options: &GenOptions) -> R
     p.dt = Some(DT_S);
     p.influence_distance = Some(INFLUENCE_DISTANCE);
     p.max_steps = Some(budget.max(MIN_STEPS));
+    p.drone_gain = Some(crowd_drone_gain());
     Ok(scene)
 }
 
@@ -119,6 +135,7 @@ mod tests {
             let p = &s.params;
             assert_eq!((p.safety_radius, p.max_speed, p.dt, p.influence_distance), (0.5, 2.0, 0.1, 3.0));
             assert_eq!(p.method, crate::Method::Escape);
+            assert!((p.drone_gain - 8.0 / 125.0).abs() < 1e-15, "the crowd gain k2 / R^p");
             // Six straight flights: 2 R / (v_max dt) = 10 R steps.
             assert_eq!(p.max_steps, ((60.0 * radius).ceil() as usize).max(1000), "{drones}");
         }

@@ -7,8 +7,9 @@ use crate::math::Vec3;
 use crate::obstacle::Obstacle;
 use crate::params::PlannerParams;
 
-/// The limits that must be finite and positive, the goals that must be finite, and the
-/// obstacles that must have a finite placement and size.
+/// The limits that must be finite and positive, the reciprocal constraints' parameters (a
+/// positive horizon or none, a distance and a sidestep `>= 0`), the goals that must be finite,
+/// and the obstacles that must have a finite placement and size.
 pub(super) fn check_parts(goals: &[Vec3], obstacles: &[Obstacle], params: &PlannerParams) -> Result<()> {
     let positive = [
         ("dt", params.dt),
@@ -24,6 +25,18 @@ pub(super) fn check_parts(goals: &[Vec3], obstacles: &[Obstacle], params: &Plann
             value: value.to_string(),
             rule: "must be finite and > 0".into(),
         });
+    }
+    let r = &params.reciprocal;
+    // (field, value, whether zero is allowed)
+    let reciprocal = [
+        ("reciprocal.horizon_s", r.horizon_s.unwrap_or(1.0), false),
+        ("reciprocal.distance", r.distance, true),
+        ("reciprocal.sidestep", r.sidestep, true),
+    ];
+    let fine = |v: f64, zero: bool| v.is_finite() && (v > 0.0 || (zero && v == 0.0));
+    if let Some((field, value, zero)) = reciprocal.into_iter().find(|&(_, v, zero)| !fine(v, zero)) {
+        let rule = if zero { "must be finite and >= 0" } else { "must be finite and > 0 (or None)" };
+        return Err(Error::InvalidParameter { field: field.into(), value: value.to_string(), rule: rule.into() });
     }
     if let Some(i) = goals.iter().position(|g| !g.is_finite()) {
         return Err(Error::InvalidParameter {

@@ -333,6 +333,7 @@ impl Planner {
             positions,
             velocities,
             safety: self.params.safety_limits(),
+            reciprocal: self.params.reciprocal_rule(),
             reach: self.reach,
         };
         ctx.command_all(commands, &mut self.drones);

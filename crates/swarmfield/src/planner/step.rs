@@ -7,7 +7,9 @@
 //! 4. **kinematics**: the force read as a desired velocity under the speed, acceleration and
 //!    arrival limits ([`crate::kinematics`]): the field's velocity command;
 //! 5. **safety**: with `safety = "filter"`, the closest command to it that keeps a straight-line
-//!    stop clear of every obstacle, world surface and neighbour in reach ([`crate::safety`]).
+//!    stop clear of every obstacle, world surface and neighbour in reach, and that meets the
+//!    reciprocal constraints of the neighbours within `reciprocal_distance` when it can
+//!    ([`crate::safety`]).
 //!
 //! Each drone's passes read only the step's inputs and write only that drone's
 //! [`DroneMemory`], so the drones are processed in any order, on any number of threads, with
@@ -20,7 +22,9 @@ use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle};
 use crate::params::PlannerParams;
-use crate::safety::{Barrier, Filtered, HalfSpace, SafetyLimits, Settled, filter_command, settle_strained};
+use crate::safety::{
+    Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, Settled, filter_with_guidance, settle_strained,
+};
 use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
 /// Below this many drones a step runs on the calling thread (rayon's overhead would dominate).
@@ -146,6 +150,8 @@ pub(super) struct StepContext<'a> {
     pub(super) velocities: &'a [Vec3],
     /// The safety filter's limits (`None`: the filter is off).
     pub(super) safety: Option<SafetyLimits>,
+    /// The filter's reciprocal constraints (`None`: off, or the filter is).
+    pub(super) reciprocal: Option<ReciprocalRule>,
     /// Clearances within which sources are gathered: `rho0`, or more where the filter reaches
     /// farther ([`gather_reach`]).
     pub(super) reach: GatherReach,
@@ -159,6 +165,7 @@ pub(super) type Sources = Vec<(u32, RepulsiveSource)>;
 pub(super) struct Scratch {
     sources: Sources,
     half_spaces: Vec<HalfSpace>,
+    guidance: Vec<HalfSpace>,
 }
 
 /// Clearances (world units) within which a step gathers each drone's obstacles and drones.
@@ -171,12 +178,14 @@ pub(super) struct GatherReach {
 }
 
 /// What the field (`rho0`) and the filter need: a static barrier binds within `v_max tau` of
-/// clearance, a reciprocal or committed one within `2 v_max tau` ([`crate::safety`]).
+/// clearance, a reciprocal or committed one within `2 v_max tau` ([`crate::safety`]), and the
+/// reciprocal constraints take the drones within `reciprocal_distance`.
 pub(super) fn gather_reach(params: &PlannerParams) -> GatherReach {
     let rho0 = params.influence_distance;
+    let guided = if params.reciprocal_rule().is_some() { params.reciprocal.distance } else { 0.0 };
     match params.safety_limits() {
         None => GatherReach { obstacles: rho0, drones: rho0 },
-        Some(l) => GatherReach { obstacles: rho0.max(l.reach()), drones: rho0.max(2.0 * l.reach()) },
+        Some(l) => GatherReach { obstacles: rho0.max(l.reach()), drones: rho0.max(2.0 * l.reach()).max(guided) },
     }
 }
 
@@ -257,9 +266,37 @@ impl StepContext<'_> {
         let command = self.kinematics.velocity_command(force, self.velocities[i], goal - p);
         let Some(limits) = &self.safety else { return command };
         memory.filter.desired = command;
+        self.guidance(i, &sources[obstacle_sources..], &mut scratch.guidance);
         let barriers = self.barriers(i, sources, obstacle_sources, None, limits);
-        memory.filter.result = filter_command(command, self.velocities[i], barriers, limits, &mut scratch.half_spaces);
+        memory.filter.result = filter_with_guidance(
+            command,
+            self.velocities[i],
+            barriers,
+            &scratch.guidance,
+            limits,
+            &mut scratch.half_spaces,
+        );
         memory.filter.result.velocity
+    }
+
+    /// Drone `i`'s reciprocal constraints into `out`: one for each drone source within
+    /// `reciprocal_distance`, in index order (none without a [`ReciprocalRule`]), each pair's
+    /// horizon cut to the time the farther of the two needs to its goal at full speed.
+    fn guidance(&self, i: usize, drone_sources: &[(u32, RepulsiveSource)], out: &mut Vec<HalfSpace>) {
+        out.clear();
+        let Some(rule) = &self.reciprocal else { return };
+        let (p, v) = (self.positions[i], self.velocities[i]);
+        let (distance, max_speed) = (self.params.reciprocal.distance, self.params.max_speed);
+        let to_go = p.distance(self.goals[i]);
+        out.extend(drone_sources.iter().filter(|(_, s)| s.clearance <= distance).map(|&(k, _)| {
+            let (q, k_to_go) =
+                (self.positions[k as usize], self.positions[k as usize].distance(self.goals[k as usize]));
+            let pair = rule.with_horizon_at_most(to_go.max(k_to_go) / max_speed);
+            pair.half_space(q - p, v - self.velocities[k as usize], v)
+        }));
+        // Guidance never carries a non-finite number into the filter (extreme scales can
+        // overflow a plane); a plane dropped only loses guidance, never safety.
+        out.retain(|h| h.normal.is_finite() && h.offset.is_finite());
     }
 
     /// Drone `i`'s barriers: its obstacle sources (static obstacles and world surfaces), its
@@ -300,8 +337,10 @@ impl StepContext<'_> {
     ) -> Filtered {
         let Some(limits) = &self.safety else { return results[k] };
         let obstacle_sources = self.gather_sources(k, &mut memory.near, &mut scratch.sources);
+        self.guidance(k, &scratch.sources[obstacle_sources..], &mut scratch.guidance);
         let barriers = self.barriers(k, &scratch.sources, obstacle_sources, Some(results), limits);
-        filter_command(memory.filter.desired, self.velocities[k], barriers, limits, &mut scratch.half_spaces)
+        let (desired, current) = (memory.filter.desired, self.velocities[k]);
+        filter_with_guidance(desired, current, barriers, &scratch.guidance, limits, &mut scratch.half_spaces)
     }
 
     /// After [`StepContext::command_all`]: while some drone is strained, its neighbours filter

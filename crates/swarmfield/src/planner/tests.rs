@@ -26,6 +26,7 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
         positions,
         velocities: &velocities,
         safety: planner.params.safety_limits(),
+        reciprocal: planner.params.reciprocal_rule(),
         reach: planner.reach,
     };
     let oracle = ctx(Neighbours::AllPairs);

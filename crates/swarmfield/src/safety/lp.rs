@@ -52,6 +52,8 @@ const REL_TOL: Real = 1e-12;
 const PARALLEL_SIN_SQ: Real = 1e-20;
 /// Bisection steps of [`least_violating`]: the relaxation is found to `2^-64` of its range.
 const BISECTION_STEPS: usize = 64;
+/// Bisection steps of [`least_violating_soft`]: `2^-32` of the range, about `1e-9` of a speed.
+const SOFT_BISECTION_STEPS: usize = 32;
 
 /// The closest point to `target` in the ball `|w| <= radius` and every half-space, or the index
 /// of the first half-space (in slice order) at which the problem became infeasible.
@@ -107,6 +109,26 @@ pub fn least_violating(planes: &[HalfSpace], radius: Real, target: Vec3) -> (Vec
 /// ```
 #[must_use]
 pub fn least_violating_after(planes: &[HalfSpace], hard: usize, radius: Real, target: Vec3) -> Option<(Vec3, Real)> {
+    relax(planes, hard, radius, target, BISECTION_STEPS)
+}
+
+/// [`least_violating_after`] for guidance: the relaxation is found to `2^-32` of its range
+/// (about `1e-9` of the speeds at stake) rather than to rounding, in half the solves.
+///
+/// ```
+/// use swarmfield::safety::{HalfSpace, least_violating_soft};
+/// use swarmfield::math::Vec3;
+/// let planes = [HalfSpace { normal: -Vec3::X, offset: 0.0 }, HalfSpace { normal: Vec3::X, offset: 0.5 }];
+/// let (w, delta) = least_violating_soft(&planes, 1, 1.0, Vec3::X).unwrap();
+/// assert!((delta - 0.5).abs() < 1e-8 && w.x.abs() < 1e-8);
+/// ```
+#[must_use]
+pub fn least_violating_soft(planes: &[HalfSpace], hard: usize, radius: Real, target: Vec3) -> Option<(Vec3, Real)> {
+    relax(planes, hard, radius, target, SOFT_BISECTION_STEPS)
+}
+
+/// The bisection of [`least_violating_after`] in at most `steps` steps.
+fn relax(planes: &[HalfSpace], hard: usize, radius: Real, target: Vec3, steps: usize) -> Option<(Vec3, Real)> {
     let tol = tolerance(planes, radius, target);
     if let Ok(w) = solve(planes, Slack::NONE, radius, target, tol) {
         return Some((w, 0.0));
@@ -116,7 +138,7 @@ pub fn least_violating_after(planes: &[HalfSpace], hard: usize, radius: Real, ta
     // Relaxed by `hi`, every soft offset is at most `-radius`: the whole ball is feasible for them.
     let mut hi = planes[hard..].iter().map(|p| p.offset + radius).fold(0.0, Real::max);
     let mut lo = 0.0;
-    for _ in 0..BISECTION_STEPS {
+    for _ in 0..steps {
         let mid = 0.5 * (lo + hi);
         if !(mid > lo && mid < hi) {
             break;

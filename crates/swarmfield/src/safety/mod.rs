@@ -43,11 +43,21 @@
 //! certificate (a moving obstacle keeps coming; another drone's committed motion overlaps this
 //! drone's place) the least-violating command ([`least_violating`]) is flown instead. The
 //! argument, its assumptions and its limits are in `docs/ALGORITHM.md`.
+//!
+//! **Guidance.** The barriers keep a drone safe but only act within a braking distance, so
+//! drones that converge from all sides pack at contact and stop one another. With
+//! `reciprocal_horizon = T` the problem also holds, for every neighbour within
+//! `reciprocal_distance`, the reciprocal velocity half-space of [`ReciprocalRule`]: no contact
+//! within `T` seconds if both drones keep to their halves, each pair passing on its right. These
+//! are soft ([`filter_with_guidance`]): met when the barriers and the acceleration ball leave
+//! room, relaxed by the least uniform amount when they do not, and never at a barrier's expense.
 
 mod lp;
+mod reciprocal;
 mod swarm;
 
-pub use lp::{HalfSpace, closest_feasible, least_violating, least_violating_after};
+pub use lp::{HalfSpace, closest_feasible, least_violating, least_violating_after, least_violating_soft};
+pub use reciprocal::ReciprocalRule;
 pub use swarm::{Settled, settle_strained};
 
 use crate::math::{Real, Vec3, clamp_length, segment_closest_t, unit_or};
@@ -318,8 +328,8 @@ pub struct Filtered {
 /// use swarmfield::safety::{Barrier, SafetyLimits, filter_command};
 /// use swarmfield::math::Vec3;
 /// let l = SafetyLimits { dt: 0.05, max_speed: 2.0, max_accel: 6.0, safety_radius: 0.5 };
-/// let floor = Barrier::surface(0.05, Vec3::Z);
-/// // Descending at 0.4 units/s toward a floor 0.05 away: the filter slows the descent.
+/// let floor = Barrier::surface(0.03, Vec3::Z);
+/// // Descending at 0.4 units/s toward a floor 0.03 away: the filter slows the descent.
 /// let f = filter_command(-Vec3::Z * 0.5, -Vec3::Z * 0.4, [floor], &l, &mut Vec::new());
 /// assert!(f.changed && f.velocity.z > -0.4 && !f.strained);
 /// // Level flight is left alone.
@@ -333,6 +343,36 @@ pub fn filter_command(
     limits: &SafetyLimits,
     scratch: &mut Vec<HalfSpace>,
 ) -> Filtered {
+    filter_with_guidance(desired, current, barriers, &[], limits, scratch)
+}
+
+/// [`filter_command`] with `guidance`: velocity half-spaces (of the command itself, like the
+/// [`ReciprocalRule`]'s) that the command meets too when the barriers and the acceleration ball
+/// leave room. When they do not, the guidance is relaxed by the least uniform amount under which
+/// it can be met ([`least_violating_soft`]); the barriers never are. Without guidance this is
+/// exactly [`filter_command`].
+///
+/// ```
+/// use swarmfield::safety::{Barrier, HalfSpace, SafetyLimits, filter_with_guidance};
+/// use swarmfield::math::Vec3;
+/// let l = SafetyLimits { dt: 0.1, max_speed: 2.0, max_accel: 6.0, safety_radius: 0.5 };
+/// // Flying +x at 1; guidance asks for a sidestep to y >= 0.4, which one step's 0.6 allows.
+/// let side = [HalfSpace { normal: Vec3::Y, offset: 0.4 }];
+/// let f = filter_with_guidance(Vec3::X, Vec3::X, [], &side, &l, &mut Vec::new());
+/// assert!(f.changed && !f.strained && (f.velocity.y - 0.4).abs() < 1e-9);
+/// // y >= 1 is out of reach this step: the guidance gives way, as little as it can.
+/// let far = [HalfSpace { normal: Vec3::Y, offset: 1.0 }];
+/// let f = filter_with_guidance(Vec3::X, Vec3::X, [], &far, &l, &mut Vec::new());
+/// assert!(!f.strained && (f.velocity - Vec3::new(1.0, 0.6, 0.0)).length() < 1e-6);
+/// ```
+pub fn filter_with_guidance(
+    desired: Vec3,
+    current: Vec3,
+    barriers: impl IntoIterator<Item = Barrier>,
+    guidance: &[HalfSpace],
+    limits: &SafetyLimits,
+    scratch: &mut Vec<HalfSpace>,
+) -> Filtered {
     scratch.clear();
     // Whether the stop is certified: the last step kept it clear of every barrier, which a
     // moving one (it keeps coming) or a future overlap (another drone's committed motion over
@@ -343,6 +383,8 @@ pub fn filter_command(
         certified &= b.velocity == Vec3::ZERO && b.clearance >= 0.0;
         b.half_space(limits, bound)
     }));
+    let hard = scratch.len();
+    scratch.extend_from_slice(guidance);
     if scratch.iter().all(|h| h.violation(desired) <= 0.0) {
         return Filtered { velocity: desired, changed: false, strained: false };
     }
@@ -352,6 +394,14 @@ pub fn filter_command(
     }
     let radius = limits.accel_step();
     let target = desired - current;
+    if hard < scratch.len() {
+        if let Some((w, _)) = least_violating_soft(scratch, hard, radius, target) {
+            let velocity = clamp_length(current + w, limits.max_speed);
+            return Filtered { velocity, changed: velocity != desired, strained: false };
+        }
+        // The barriers alone cannot be met: the guidance has no say in what is flown then.
+        scratch.truncate(hard);
+    }
     let (velocity, strained) = match closest_feasible(scratch, radius, target) {
         Ok(w) => (clamp_length(current + w, limits.max_speed), false),
         Err(_) if certified => (limits.stop_command(current), true),

@@ -60,11 +60,11 @@ pub struct FormationFile {
     pub speed: Option<f64>,
 }
 
-/// Either a distance or the string `"off"`.
+/// Either a number (a distance, or for `reciprocal_horizon` a time) or the string `"off"`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum DistanceOrOff {
-    /// A distance in world units.
+    /// A distance in world units (a time in seconds for `reciprocal_horizon`).
     Distance(f64),
     /// A keyword; only `"off"` is valid.
     Keyword(String),
@@ -123,6 +123,12 @@ pub struct PlannerFile {
     pub escape_max_steps: Option<u64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shortcut_buffer: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reciprocal_horizon: Option<DistanceOrOff>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reciprocal_distance: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sidestep: Option<f64>,
 }
 
 /// One `[[obstacles]]` entry. Which keys are required depends on `shape`.

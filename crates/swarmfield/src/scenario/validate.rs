@@ -264,7 +264,30 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
         stall: d.stall,
         escape: d.escape,
         shortcut_buffer: c.number("planner.shortcut_buffer", p.shortcut_buffer, d.shortcut_buffer, non_negative, "must be >= 0"),
+        reciprocal: d.reciprocal,
     };
+    let horizon_rule = "must be a time > 0 (seconds) or \"off\"";
+    out.reciprocal.horizon_s = match &p.reciprocal_horizon {
+        None => d.reciprocal.horizon_s,
+        Some(DistanceOrOff::Keyword(k)) if k == "off" => None,
+        Some(DistanceOrOff::Keyword(k)) => {
+            c.push("planner.reciprocal_horizon", format!("{k:?}"), horizon_rule);
+            d.reciprocal.horizon_s
+        }
+        Some(DistanceOrOff::Distance(v)) => {
+            let default = d.reciprocal.horizon_s.unwrap_or(1.0);
+            Some(c.number("planner.reciprocal_horizon", Some(*v), default, positive, horizon_rule))
+        }
+    };
+    out.reciprocal.distance = c.number(
+        "planner.reciprocal_distance",
+        p.reciprocal_distance,
+        d.reciprocal.distance,
+        non_negative,
+        "must be >= 0",
+    );
+    out.reciprocal.sidestep =
+        c.number("planner.sidestep", p.sidestep, d.reciprocal.sidestep, non_negative, "must be >= 0");
     out.stall.step_epsilon = c.number("planner.stall_step", p.stall_step, d.stall.step_epsilon, positive, gt0);
     out.stall.step_count = c.count("planner.stall_step_count", p.stall_step_count, d.stall.step_count, 1, 1_000_000);
     out.stall.window_steps = c.count("planner.stall_window", p.stall_window, d.stall.window_steps, 2, 1_000_000);
@@ -522,6 +545,11 @@ pub(super) fn to_file(s: &Scenario) -> ScenarioFile {
             escape_radius: Some(p.escape.radius),
             escape_max_steps: Some(p.escape.max_steps as u64),
             shortcut_buffer: Some(p.shortcut_buffer),
+            reciprocal_horizon: Some(
+                p.reciprocal.horizon_s.map_or_else(|| DistanceOrOff::Keyword("off".into()), DistanceOrOff::Distance),
+            ),
+            reciprocal_distance: Some(p.reciprocal.distance),
+            sidestep: Some(p.reciprocal.sidestep),
         },
         obstacles: s.obstacles.iter().map(super::shapes::to_file).collect(),
         drones: s
