@@ -156,7 +156,7 @@ fn the_filter_never_collides_in_generated_scenes_of_every_family() {
         }
     }
     // Classical APF alone collides in the swap and trap families: the filter had work to do.
-    assert!(scenes == 144 && intervened >= 20, "{intervened} of {scenes} scenes needed the filter");
+    assert!(scenes == Family::ALL.len() * 24 && intervened >= 20, "{intervened} of {scenes} scenes needed the filter");
 }
 
 #[test]
@@ -268,4 +268,25 @@ fn a_wedge_on_a_route_past_a_pole_flies_home_without_a_collision() {
     assert!(report.drones.iter().any(|d| d.filter_interventions > 0));
     scenario.params.safety = SafetyMode::Off;
     assert!(fly(&scenario).collisions > 0, "without the filter the scene collides");
+}
+
+#[test]
+fn issue12_the_crowd_crossing_of_100_drones_flows_without_contact() {
+    // `gen sphere`: 100 drones on a Fibonacci sphere of radius 10 swap to the antipodes, every
+    // path through the centre at once; the planner's defaults otherwise (filter on).
+    let file = generate(Family::Sphere, 0, &GenOptions::default()).unwrap();
+    let mut scenario = Scenario::from_file(&file, "sphere-0").unwrap();
+    let report = fly(&scenario);
+    assert_safe(&report, &scenario);
+    assert!(report.success && report.drones_reached == 100, "{report:?}");
+    // RVO2-3D, the reference for crowds, needs 165 steps for this crossing with its default
+    // agents (its driver sphere_crossing, in docs/RESULTS.md); its agents have no acceleration
+    // limit and come within 0.85 of each other, where ours keep 2 r = 1.
+    assert!(report.steps <= 165, "{} steps", report.steps);
+    // Without the reciprocal constraints the same crowd packs at the centre: they are what
+    // makes it flow.
+    scenario.params.reciprocal.horizon_s = None;
+    let packed = fly(&scenario);
+    assert_safe(&packed, &scenario);
+    assert!(packed.steps > report.steps + 20, "{} steps without, {} with", packed.steps, report.steps);
 }

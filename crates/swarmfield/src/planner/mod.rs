@@ -455,6 +455,7 @@ impl Planner {
             positions,
             velocities,
             steps,
+            reciprocal: self.params.reciprocal_rule(),
         };
         ctx.command_all(&mut velocity_commands, &mut self.drones);
         let settled = ctx.settle(&mut velocity_commands, &mut self.drones);

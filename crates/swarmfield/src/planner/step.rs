@@ -8,7 +8,9 @@
 //! 4. **kinematics**: the force read as a desired velocity under the drone's own speed,
 //!    acceleration and arrival limits ([`crate::kinematics`]): the field's velocity command;
 //! 5. **safety**: with `safety = "filter"`, the closest command to it that keeps a straight-line
-//!    stop clear of every obstacle, world surface and neighbour in reach ([`crate::safety`]).
+//!    stop clear of every obstacle, world surface and neighbour in reach, and that meets the
+//!    reciprocal constraints of the neighbours within `reciprocal_distance` when it can
+//!    ([`crate::safety`]).
 //!
 //! Every pass uses the drone's own limits ([`DroneLimits`]: its safety radius in each clearance,
 //! `|x_i - x_k| - r_i - r_k` between drones, its speed and acceleration in the kinematics and
@@ -25,7 +27,9 @@ use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle};
 use crate::params::{DroneLimits, PlannerParams};
-use crate::safety::{Barrier, Filtered, HalfSpace, SafetyLimits, Settled, filter_command, settle_strained};
+use crate::safety::{
+    Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, Settled, filter_with_guidance, settle_strained,
+};
 use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
 /// Below this many drones a step runs on the calling thread (rayon's overhead would dominate).
@@ -158,6 +162,8 @@ pub(super) struct StepContext<'a> {
     pub(super) velocities: &'a [Vec3],
     /// Time since the previous command, in steps of `dt` (1 at the nominal rate).
     pub(super) steps: Real,
+    /// The filter's reciprocal constraints (`None`: off, or the filter is).
+    pub(super) reciprocal: Option<ReciprocalRule>,
 }
 
 /// What a step derives from one drone's limits.
@@ -179,6 +185,7 @@ pub(super) type Sources = Vec<(u32, RepulsiveSource)>;
 pub(super) struct Scratch {
     sources: Sources,
     half_spaces: Vec<HalfSpace>,
+    guidance: Vec<HalfSpace>,
 }
 
 /// Clearances (world units) within which a step gathers each drone's obstacles and drones.
@@ -192,12 +199,14 @@ pub(super) struct GatherReach {
 
 /// What the field (`rho0`) and the filter of a drone with `limits` need: a static barrier binds
 /// within `v_max tau` of clearance, a reciprocal or committed one within `2 v_max tau`
-/// ([`crate::safety`]).
+/// ([`crate::safety`]), and the reciprocal constraints take the drones within
+/// `reciprocal_distance`.
 pub(super) fn gather_reach(params: &PlannerParams, limits: &DroneLimits) -> GatherReach {
     let rho0 = params.influence_distance;
+    let guided = if params.reciprocal_rule().is_some() { params.reciprocal.distance } else { 0.0 };
     match params.safety_limits_for(limits) {
         None => GatherReach { obstacles: rho0, drones: rho0 },
-        Some(l) => GatherReach { obstacles: rho0.max(l.reach()), drones: rho0.max(2.0 * l.reach()) },
+        Some(l) => GatherReach { obstacles: rho0.max(l.reach()), drones: rho0.max(2.0 * l.reach()).max(guided) },
     }
 }
 
@@ -309,9 +318,39 @@ impl StepContext<'_> {
         let command = k.velocity_command(force, self.velocities[i], goal - p);
         let Some(limits) = &setup.safety.map(|l| l.at(p)) else { return command };
         memory.filter.desired = command;
+        self.guidance(i, &sources[obstacle_sources..], &mut scratch.guidance);
         let barriers = self.barriers(i, sources, obstacle_sources, None, limits);
-        memory.filter.result = filter_command(command, self.velocities[i], barriers, limits, &mut scratch.half_spaces);
+        memory.filter.result = filter_with_guidance(
+            command,
+            self.velocities[i],
+            barriers,
+            &scratch.guidance,
+            limits,
+            &mut scratch.half_spaces,
+        );
         memory.filter.result.velocity
+    }
+
+    /// Drone `i`'s reciprocal constraints into `out`: one for each drone source within
+    /// `reciprocal_distance`, in index order (none without a [`ReciprocalRule`]), each pair's
+    /// contact the sum of the two safety radii and its horizon cut to the time the farther of
+    /// the two needs to its goal at its full speed.
+    fn guidance(&self, i: usize, drone_sources: &[(u32, RepulsiveSource)], out: &mut Vec<HalfSpace>) {
+        out.clear();
+        let Some(rule) = &self.reciprocal else { return };
+        let (p, v, own) = (self.positions[i], self.velocities[i], &self.limits[i]);
+        let distance = self.params.reciprocal.distance;
+        let to_go_s = p.distance(self.goals[i]) / own.max_speed;
+        out.extend(drone_sources.iter().filter(|(_, s)| s.clearance <= distance).map(|&(k, _)| {
+            let (k, other) = (k as usize, &self.limits[k as usize]);
+            let q = self.positions[k];
+            let k_to_go_s = q.distance(self.goals[k]) / other.max_speed;
+            let pair = ReciprocalRule { contact: own.safety_radius + other.safety_radius, ..*rule };
+            pair.with_horizon_at_most(to_go_s.max(k_to_go_s)).half_space(q - p, v - self.velocities[k], v)
+        }));
+        // Guidance never carries a non-finite number into the filter (extreme scales can
+        // overflow a plane); a plane dropped only loses guidance, never safety.
+        out.retain(|h| h.normal.is_finite() && h.offset.is_finite());
     }
 
     /// Drone `i`'s barriers: its obstacle sources (static obstacles and world surfaces), its
@@ -357,8 +396,10 @@ impl StepContext<'_> {
         let setup = self.setup(k);
         let Some(limits) = &setup.safety.map(|l| l.at(self.positions[k])) else { return results[k] };
         let obstacle_sources = self.gather(k, &setup, &mut memory.near, &mut scratch.sources);
+        self.guidance(k, &scratch.sources[obstacle_sources..], &mut scratch.guidance);
         let barriers = self.barriers(k, &scratch.sources, obstacle_sources, Some(results), limits);
-        filter_command(memory.filter.desired, self.velocities[k], barriers, limits, &mut scratch.half_spaces)
+        let (desired, current) = (memory.filter.desired, self.velocities[k]);
+        filter_with_guidance(desired, current, barriers, &scratch.guidance, limits, &mut scratch.half_spaces)
     }
 
     /// After [`StepContext::command_all`]: while some drone is strained, its neighbours filter

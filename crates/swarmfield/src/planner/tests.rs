@@ -27,6 +27,7 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
         positions,
         velocities: &velocities,
         steps: 1.0,
+        reciprocal: planner.params.reciprocal_rule(),
     };
     let oracle = ctx(Neighbours::AllPairs);
     let indexed = ctx(Neighbours::Indexed { lists: &lists, obstacles: &planner.obstacle_index });
