@@ -22,7 +22,7 @@ pub struct Cli {
 pub enum Command {
     /// Plan one scenario and print a summary (exit 0: success, 1: not every drone arrived safely).
     Run(RunArgs),
-    /// Run the four methods on one scenario and print one row per method.
+    /// Run every method on one scenario (the paper's four and guided) and print one row per method.
     Compare(CompareArgs),
     /// Check a scenario file and list every problem.
     Validate(ValidateArgs),
@@ -113,10 +113,10 @@ pub struct CompareArgs {
     /// Scenario and overrides.
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Print one JSON array of the four reports instead of the table.
+    /// Print one JSON array of the five reports instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Draw the four methods in a 2x2 grid (.png or .svg).
+    /// Draw the five methods in a grid of two columns (.png or .svg).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
     /// Replace an existing figure.
@@ -256,7 +256,7 @@ pub struct SweepArgs {
     /// Half-open seed range A..B of a family sweep (0..30 is 30 seeds).
     #[arg(long)]
     pub seeds: Option<String>,
-    /// Comma-separated methods (classical, modified, escape, full), or `all` for the four.
+    /// Comma-separated methods (classical, modified, escape, full, guided), or `all` for the five.
     #[arg(long, default_value = "all")]
     pub methods: String,
     /// JSON-lines file to append to (created if missing; a rerun resumes).
@@ -301,7 +301,7 @@ impl From<SafetyArg> for SafetyMode {
     }
 }
 
-/// The four methods (`--method`).
+/// The methods (`--method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
     /// Classical APF.
@@ -312,6 +312,8 @@ pub enum MethodArg {
     Escape,
     /// Escape with the regression-search shortcut of every flown path.
     Full,
+    /// Full under a global guide: the field follows a sub-goal along a collision-free route.
+    Guided,
 }
 
 impl From<MethodArg> for Method {
@@ -321,6 +323,7 @@ impl From<MethodArg> for Method {
             MethodArg::Modified => Self::Modified,
             MethodArg::Escape => Self::Escape,
             MethodArg::Full => Self::Full,
+            MethodArg::Guided => Self::Guided,
         }
     }
 }

@@ -7,7 +7,11 @@
 //!    far from the goal), with its exact gradient `F_rep1 + F_rep2`;
 //! 2. **local-minimum escape** ([`escape`]): stall detection and a sideways push orthogonal to
 //!    the goal direction;
-//! 3. **regression-search shortcutting** ([`shortcut`]) of the flown paths.
+//! 3. **regression-search shortcutting** ([`shortcut`]) of the flown paths;
+//!
+//! and, beyond the paper, a global layer ([`guide`], the `guided` method and the default): a
+//! collision-free route through the static world per drone, whose moving sub-goal the field
+//! follows.
 //!
 //! ```
 //! use swarmfield::{plan, Scenario};
@@ -36,6 +40,7 @@ pub mod formation;
 #[cfg(feature = "scenes")]
 pub mod generate;
 pub mod geometry;
+pub mod guide;
 pub mod kinematics;
 pub mod math;
 pub mod obstacle;

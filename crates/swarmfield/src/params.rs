@@ -2,14 +2,15 @@
 //!
 //! Defaults are the paper's (section 3): `eta = 20`, `k1 = 9`, `k2 = 8`, `p = 3`, `rho0 = 3`,
 //! safety radius `0.5`. Parameters the paper leaves open (kinematics, stall detection, escape,
-//! shortcut buffer, goal-weight saturation) have documented defaults chosen in
+//! shortcut buffer, goal-weight saturation, the global guide) have documented defaults chosen in
 //! `docs/ALGORITHM.md`.
 
 use crate::math::Real;
 use crate::safety::{SafetyLimits, SafetyMode};
 use serde::{Deserialize, Serialize};
 
-/// Which of the paper's four stages to run.
+/// Which method to run: one of the paper's four stages, or the paper's method under a global
+/// guide ([`Method::Guided`], the default of a scenario that names none).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
@@ -21,11 +22,18 @@ pub enum Method {
     Escape,
     /// Escape + regression-search shortcutting (section 2.3).
     Full,
+    /// Full under a global guide ([`crate::guide`]): the field's goal is a sub-goal moving along a
+    /// collision-free route through the static world, replanned when the drone stalls or a moving
+    /// obstacle sits on it. Not in the paper.
+    Guided,
 }
 
 impl Method {
-    /// All four methods in the paper's order.
-    pub const ALL: [Self; 4] = [Self::Classical, Self::Modified, Self::Escape, Self::Full];
+    /// Every method: the paper's four, then `guided`.
+    pub const ALL: [Self; 5] = [Self::Classical, Self::Modified, Self::Escape, Self::Full, Self::Guided];
+
+    /// The paper's four stages in its order (the ablation whose results are pinned).
+    pub const PAPER: [Self; 4] = [Self::Classical, Self::Modified, Self::Escape, Self::Full];
 
     /// The name used in scenario files, on the command line and in JSON.
     ///
@@ -39,10 +47,11 @@ impl Method {
             Self::Modified => "modified",
             Self::Escape => "escape",
             Self::Full => "full",
+            Self::Guided => "guided",
         }
     }
 
-    /// Parses a method name (`classical`, `modified`, `escape`, `full`).
+    /// Parses a method name (`classical`, `modified`, `escape`, `full`, `guided`).
     ///
     /// ```
     /// use swarmfield::Method;
@@ -63,13 +72,24 @@ impl Method {
     /// Whether local-minimum detection and escape are active.
     #[must_use]
     pub fn escapes(self) -> bool {
-        matches!(self, Self::Escape | Self::Full)
+        matches!(self, Self::Escape | Self::Full | Self::Guided)
     }
 
     /// Whether the regression-search shortcut runs after the flight.
     #[must_use]
     pub fn shortcuts(self) -> bool {
-        self == Self::Full
+        matches!(self, Self::Full | Self::Guided)
+    }
+
+    /// Whether a global guide plans each drone's route and moves its sub-goal along it.
+    ///
+    /// ```
+    /// use swarmfield::Method;
+    /// assert!(Method::Guided.guides() && !Method::Full.guides());
+    /// ```
+    #[must_use]
+    pub fn guides(self) -> bool {
+        self == Self::Guided
     }
 }
 
@@ -111,6 +131,19 @@ pub struct EscapeParams {
     pub max_steps: usize,
 }
 
+/// The global guide ([`crate::guide`]) of the `guided` method.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GuideParams {
+    /// Lookahead `L` (world units): the sub-goal is the point of the route this far ahead of the
+    /// drone's place on it (nearer where it is not in sight). At most the influence distance.
+    pub lookahead: Real,
+    /// The finest edge of the guide's grid cells (world units); coarser when the search box
+    /// would need more than `max_cells` cells.
+    pub cell: Real,
+    /// Most cells of the guide's grid.
+    pub max_cells: usize,
+}
+
 /// All planner parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlannerParams {
@@ -150,7 +183,10 @@ pub struct PlannerParams {
     /// Escape manoeuvre.
     pub escape: EscapeParams,
     /// Shortcut buffer (l0 in the paper), world units of clearance kept beyond the safety radius.
+    /// The guide's routes keep it too where there is room.
     pub shortcut_buffer: Real,
+    /// The global guide (`guided` only).
+    pub guide: GuideParams,
 }
 
 impl PlannerParams {
@@ -177,7 +213,7 @@ impl PlannerParams {
 impl Default for PlannerParams {
     fn default() -> Self {
         Self {
-            method: Method::Full,
+            method: Method::Guided,
             safety: SafetyMode::Filter,
             attractive_gain: 20.0,
             obstacle_gain: 9.0,
@@ -201,6 +237,7 @@ impl Default for PlannerParams {
             },
             escape: EscapeParams { gain: 40.0, radius: 2.0, max_steps: 200 },
             shortcut_buffer: 0.2,
+            guide: GuideParams { lookahead: 2.0, cell: 0.25, max_cells: 2_000_000 },
         }
     }
 }

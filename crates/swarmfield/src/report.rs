@@ -30,6 +30,13 @@ pub struct DroneReport {
     /// Steps at which the safety filter changed the field's command (0 with `safety = "off"`).
     #[serde(default)]
     pub filter_interventions: u32,
+    /// Length of the first route the guide planned for the drone (`guided`; `null` for the
+    /// other methods, and for a drone without a route).
+    #[serde(default)]
+    pub guide_length: Option<Real>,
+    /// Routes the guide planned again during the flight (0 for the other methods).
+    #[serde(default)]
+    pub guide_replans: u32,
     /// Minimum clearance to obstacles: surface distance minus safety radius (negative: collision).
     pub min_clearance: Option<Real>,
     /// Direction reversals (see the oscillation measure).
@@ -58,10 +65,11 @@ pub struct RunReport {
     pub seed: u64,
     /// Every drone reached its goal and there was no collision.
     pub success: bool,
-    /// Why the simulation stopped (`all_reached`, `max_steps` or `blocked`).
+    /// Why the simulation stopped (`all_reached`, `max_steps`, `blocked` or `unreachable`).
     pub termination: String,
     /// The drones that ended the run early: with `blocked`, every drone the safety filter held
-    /// away from its goal (empty otherwise).
+    /// away from its goal; with `unreachable`, every drone whose goal the guide found cannot be
+    /// reached (empty otherwise).
     #[serde(default)]
     pub stopped_drones: Vec<String>,
     /// Steps simulated.

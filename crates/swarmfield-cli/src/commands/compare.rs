@@ -1,4 +1,4 @@
-//! `swarmfield compare SCENARIO`: the four methods side by side.
+//! `swarmfield compare SCENARIO`: every method side by side (the paper's four, then `guided`).
 
 use super::load_scenario;
 use crate::cli::CompareArgs;
@@ -6,9 +6,9 @@ use crate::exit::{self, Failure};
 use crate::{output, table, viz};
 use swarmfield::{Method, PlanOutcome, RunReport, SimOptions, Simulation};
 
-/// Runs the command. Exit code 0 when `full` succeeds.
+/// Runs the command. Exit code 0 when `guided` (the default method, the last row) succeeds.
 pub fn run(args: &CompareArgs) -> Result<u8, Failure> {
-    super::refuse_method_override(&args.scenario.set, "compare", "it runs all four")?;
+    super::refuse_method_override(&args.scenario.set, "compare", "it runs every method")?;
     let scenario = load_scenario(&args.scenario)?;
     if let Some(path) = &args.plot {
         super::check_image_name("--plot", path)?;
@@ -33,6 +33,6 @@ pub fn run(args: &CompareArgs) -> Result<u8, Failure> {
     } else {
         output::print_stdout(&table::compare(&scenario.name, &reports))?;
     }
-    let full_ok = reports.last().is_some_and(|r| r.success);
-    Ok(if full_ok { exit::SUCCESS } else { exit::PLAN_FAILED })
+    let guided_ok = reports.last().is_some_and(|r| r.success);
+    Ok(if guided_ok { exit::SUCCESS } else { exit::PLAN_FAILED })
 }

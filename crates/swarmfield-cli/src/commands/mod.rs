@@ -31,7 +31,7 @@ pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
 }
 
 /// Refuses `--set planner.method=...` where the command chooses the methods itself (`compare`
-/// runs all four, `sweep` those of `--methods`): the override would be silently replaced.
+/// runs every method, `sweep` those of `--methods`): the override would be silently replaced.
 pub fn refuse_method_override(overrides: &[Override], command: &str, instead: &str) -> Result<(), Failure> {
     match overrides.iter().find(|o| o.key() == "planner.method") {
         Some(o) => Err(Failure::input(anyhow::anyhow!("--set {o}: {command} chooses the method itself; {instead}"))),

@@ -2,7 +2,7 @@
 //! [--threads T] [--label NAME]`: many scenarios under many methods, in parallel.
 //!
 //! The work is a list of jobs, one per (scenario, method), in a fixed order (seed, then method
-//! in the paper's order; for a folder, file name, then seed, then method). `--shard K/N` keeps
+//! in the order of `Method::ALL`; for a folder, file name, then seed, then method). `--shard K/N` keeps
 //! the K-th of N contiguous, equal parts of that list. Each job plans one scenario on a rayon
 //! worker and appends one JSON line (the keys of `run --json` plus `family` and `seed`, and
 //! `scenario_file` for a folder) to the output with a single write as soon as it finishes, so
@@ -308,7 +308,9 @@ fn parse_methods(text: &str) -> Result<Vec<Method>, Failure> {
     let mut methods = Vec::new();
     for name in text.split(',').map(str::trim) {
         let m = Method::from_name(name).ok_or_else(|| {
-            Failure::input(anyhow!("--methods {name:?}: must be `all` or a list of classical, modified, escape, full"))
+            Failure::input(anyhow!(
+                "--methods {name:?}: must be `all` or a list of classical, modified, escape, full, guided"
+            ))
         })?;
         if !methods.contains(&m) {
             methods.push(m);

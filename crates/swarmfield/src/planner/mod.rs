@@ -16,8 +16,13 @@
 //! sources are the obstacles then the drones with clearance `<= rho0`, each in index order, so
 //! both give bit-identical commands.
 //!
-//! The parts, one file each: the per-drone passes of a step (`step.rs`: sources, field, escape,
-//! kinematics), the clock and what depends on it (`schedule.rs`: moving obstacles, a moving
+//! Under `guided` the planner also holds the scene's [`Guide`] (built at the first plan, from
+//! the drones' positions and goals and the static obstacles, and shared by all drones) and each
+//! drone's route ([`crate::guide::Follower`]); [`Planner::plan_routes`] plans them before the
+//! first step (the first [`Planner::command`] does it otherwise).
+//!
+//! The parts, one file each: the per-drone passes of a step (`step.rs`: sources, sub-goal, field,
+//! escape, kinematics), the clock and what depends on it (`schedule.rs`: moving obstacles, a moving
 //! formation's goals) and the checks of what a caller hands over without a scenario file
 //! (`checks.rs`).
 
@@ -32,6 +37,8 @@ pub use step::PARALLEL_MIN_DRONES;
 use crate::error::Result;
 use crate::field::FieldParams;
 use crate::formation::Formation;
+use crate::geometry::Shape;
+use crate::guide::{FollowContext, Guide, Route};
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{Obstacle, Obstacles};
@@ -39,6 +46,7 @@ use crate::params::PlannerParams;
 use crate::scenario::Scenario;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex};
 use schedule::Schedule;
+use std::sync::Arc;
 use step::{DroneMemory, GatherReach, Neighbours, StepContext};
 
 /// An escape manoeuvre that started.
@@ -95,6 +103,10 @@ pub struct Planner {
     /// Clearances within which each step gathers obstacles and drones.
     reach: GatherReach,
     schedule: Schedule,
+    /// The scene's guide (`guided`; built at the first plan).
+    guide: Option<Arc<Guide>>,
+    /// The moving obstacles' shapes now (`guided`: what a replan goes round).
+    moving_shapes: Vec<Shape>,
 }
 
 /// How long a drone must be held by the safety filter, without progress, to count as blocked (s).
@@ -202,6 +214,8 @@ impl Planner {
             events: Vec::new(),
             step: 0,
             schedule: Schedule::new(formation),
+            guide: None,
+            moving_shapes: Vec::new(),
         };
         planner.set_time(0.0);
         planner
@@ -318,6 +332,23 @@ impl Planner {
         commands.clear();
         commands.resize(n, Vec3::ZERO);
         self.schedule.depart_when_formed(positions, &self.goals, self.params.goal_tolerance);
+        if self.params.method.guides() && self.guide.is_none() {
+            self.plan_all(positions);
+        }
+        self.moving_shapes.clear();
+        if self.guide.is_some() {
+            self.moving_shapes.extend(self.schedule.moving_now.states().iter().map(|m| m.shape));
+        }
+        let follow = self.guide.as_deref().map(|guide| FollowContext {
+            guide,
+            lookahead: self.params.guide.lookahead,
+            horizon: self.params.guide.lookahead + self.params.influence_distance,
+            step: self.step,
+            cooldown: self.params.stall.window_steps,
+            moving: &self.moving_shapes,
+            safety_radius: self.params.safety_radius,
+            goals_settled: self.schedule.goals_settled(),
+        });
         let neighbours = match self.index {
             IndexKind::Grid => {
                 self.lists.update(positions);
@@ -337,6 +368,7 @@ impl Planner {
             velocities,
             safety: self.params.safety_limits(),
             reach: self.reach,
+            follow,
         };
         ctx.command_all(commands, &mut self.drones);
         let settled = ctx.settle(commands, &mut self.drones);
@@ -368,6 +400,77 @@ impl Planner {
         self.step += 1;
         self.set_time(self.schedule.time_s + self.params.dt);
         Ok(())
+    }
+
+    /// Plans every drone's route from `positions` (`guided` only; nothing otherwise): builds the
+    /// scene's guide over the positions, the goals and the static obstacles, then plans each
+    /// drone's route (in parallel; each route depends only on its drone). A drone whose goal
+    /// cannot be reached is marked ([`Planner::unreachable`]) and flies toward its goal. A moving
+    /// formation's drones are planned once its goals have settled. The first
+    /// [`Planner::command`] calls this when it has not been called.
+    ///
+    /// ```
+    /// use swarmfield::{Planner, PlannerParams};
+    /// use swarmfield::math::Vec3;
+    /// let mut planner = Planner::from_parts(vec![Vec3::X * 8.0], Vec::new(), PlannerParams::default(), 1).unwrap();
+    /// planner.plan_routes(&[Vec3::ZERO]).unwrap();
+    /// assert_eq!(planner.guide_lengths().next(), Some(Some(8.0)));
+    /// ```
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParameter`] when `positions` does not have one finite entry per drone.
+    pub fn plan_routes(&mut self, positions: &[Vec3]) -> Result<()> {
+        checks::check_state(self.goals.len(), positions, positions)?;
+        if self.params.method.guides() {
+            self.plan_all(positions);
+        }
+        Ok(())
+    }
+
+    /// Builds the guide and plans every drone whose goal is settled.
+    fn plan_all(&mut self, positions: &[Vec3]) {
+        let statics: Vec<Shape> = self.obstacles.static_obstacles().iter().map(|o| o.shape).collect();
+        let points: Vec<Vec3> = positions.iter().chain(&self.goals).copied().collect();
+        let guide = Arc::new(Guide::new(&statics, &points, &self.params));
+        if self.schedule.goals_settled() {
+            let moving: Vec<Shape> = self.schedule.moving_now.states().iter().map(|m| m.shape).collect();
+            let plan =
+                |(i, d): (usize, &mut DroneMemory)| d.follower.plan(&guide, positions[i], self.goals[i], &moving);
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                self.drones.par_iter_mut().enumerate().for_each(plan);
+            }
+            #[cfg(not(feature = "parallel"))]
+            self.drones.iter_mut().enumerate().for_each(plan);
+        }
+        self.guide = Some(guide);
+    }
+
+    /// The scene's guide, once built (`guided` only).
+    #[must_use]
+    pub fn guide(&self) -> Option<&Guide> {
+        self.guide.as_deref()
+    }
+
+    /// Whether the guide proved each drone's goal unreachable (`false` for other methods).
+    pub fn unreachable(&self) -> impl Iterator<Item = bool> + '_ {
+        self.drones.iter().map(|d| d.follower.is_unreachable())
+    }
+
+    /// The first route planned for each drone (`None` for other methods, or without a route).
+    pub fn guide_routes(&self) -> impl Iterator<Item = Option<&Route>> + '_ {
+        self.drones.iter().map(|d| d.follower.first_route())
+    }
+
+    /// The length of each drone's first route (`None` for other methods, or without a route).
+    pub fn guide_lengths(&self) -> impl Iterator<Item = Option<Real>> + '_ {
+        self.guide_routes().map(|r| r.map(Route::length))
+    }
+
+    /// Routes planned again for each drone so far.
+    pub fn guide_replans(&self) -> impl Iterator<Item = u32> + '_ {
+        self.drones.iter().map(|d| d.follower.replans())
     }
 
     /// A blocked drone's window (steps) and the least progress toward its goal (world units)
@@ -405,7 +508,8 @@ impl Planner {
 
     /// Replaces the obstacles seen from the next step on (moving obstacles: pass their current
     /// placement before each [`Planner::command`]). The drones' escape memory is kept; the
-    /// obstacle index is rebuilt (O(M log M)) and the drones' cached obstacle lists dropped.
+    /// obstacle index is rebuilt (O(M log M)) and the drones' cached obstacle lists dropped;
+    /// under `guided` the next command builds the guide again and replans every route.
     /// The world's surfaces are obstacles too ([`crate::geometry::Shape::Plane`]): a planner
     /// built from a scenario with `[world]` keeps them only if they are in the new list.
     ///
@@ -429,6 +533,8 @@ impl Planner {
         self.obstacles = Obstacles::new(obstacles);
         self.obstacle_index = obstacle_index(self.index, self.obstacles.static_obstacles());
         self.drones.iter_mut().for_each(|d| d.near.clear());
+        // A new world: the next command builds the guide again and replans every route.
+        self.guide = None;
         // Obstacles with a motion move with the planner clock from here on.
         self.set_time(time);
         Ok(())

@@ -2,12 +2,15 @@
 //!
 //! 1. **sources**: the obstacles, then the drones, whose clearance is within `rho0`, each in
 //!    index order ([`StepContext::gather_sources`]);
-//! 2. **field**: the APF force of those sources, plus the moving obstacles' repulsion;
-//! 3. **escape**: the stall detector's sideways push (`escape` and `full`), turned along the
-//!    world surfaces among the sources;
-//! 4. **kinematics**: the force read as a desired velocity under the speed, acceleration and
+//! 2. **sub-goal** (`guided` only): the point of the drone's route the field aims at, in sight
+//!    through the obstacle sources ([`crate::guide::Follower`]); the goal itself otherwise;
+//! 3. **field**: the APF force of those sources, plus the moving obstacles' repulsion, toward
+//!    the sub-goal;
+//! 4. **escape**: the stall detector's sideways push (`escape`, `full`, `guided`), turned along
+//!    the world surfaces among the sources; under `guided` a stall also asks for a replan;
+//! 5. **kinematics**: the force read as a desired velocity under the speed, acceleration and
 //!    arrival limits ([`crate::kinematics`]): the field's velocity command;
-//! 5. **safety**: with `safety = "filter"`, the closest command to it that keeps a straight-line
+//! 6. **safety**: with `safety = "filter"`, the closest command to it that keeps a straight-line
 //!    stop clear of every obstacle, world surface and neighbour in reach ([`crate::safety`]).
 //!
 //! Each drone's passes read only the step's inputs and write only that drone's
@@ -17,6 +20,7 @@
 
 use crate::escape::EscapeMemory;
 use crate::field::{FieldParams, RepulsiveSource};
+use crate::guide::{FollowContext, Follower};
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle};
@@ -49,6 +53,8 @@ pub(super) struct DroneMemory {
     pub(super) escape_started: bool,
     /// The safety filter's part.
     pub(super) filter: FilterMemory,
+    /// Its route (`guided`).
+    pub(super) follower: Follower,
 }
 
 /// What the safety filter keeps of a drone.
@@ -119,6 +125,7 @@ impl DroneMemory {
             sources: SourceCounts::default(),
             escape_started: false,
             filter: FilterMemory::default(),
+            follower: Follower::default(),
         }
     }
 }
@@ -150,6 +157,8 @@ pub(super) struct StepContext<'a> {
     /// Clearances within which sources are gathered: `rho0`, or more where the filter reaches
     /// farther ([`gather_reach`]).
     pub(super) reach: GatherReach,
+    /// The route following of `guided` (`None`: the field aims at the goal).
+    pub(super) follow: Option<FollowContext<'a>>,
 }
 
 /// A drone's repulsive sources, each tagged with its obstacle or drone index.
@@ -233,9 +242,22 @@ impl StepContext<'_> {
     /// Runs drone `i`'s passes: its velocity command, with `memory` updated.
     pub(super) fn drone_command(&self, i: usize, memory: &mut DroneMemory, scratch: &mut Scratch) -> Vec3 {
         let p = self.positions[i];
-        let goal = self.goals[i];
         let sources = &mut scratch.sources;
         let obstacle_sources = self.gather_sources(i, &mut memory.near, sources);
+        let goal = match &self.follow {
+            None => self.goals[i],
+            Some(follow) => {
+                // Every obstacle a segment of length `L <= rho0` from the drone comes within `r`
+                // of is within the gather reach, so the obstacle sources are all it must miss.
+                let r = self.field.safety_radius;
+                let visible = |a: Vec3, b: Vec3| {
+                    sources[..obstacle_sources]
+                        .iter()
+                        .all(|&(j, _)| self.obstacles[j as usize].shape.segment_distance(a, b) >= r)
+                };
+                memory.follower.sub_goal(p, self.goals[i], follow, visible)
+            }
+        };
         let rho0 = self.field.influence_distance;
         let within = |s: &&(u32, RepulsiveSource)| s.1.clearance <= rho0;
         memory.sources = SourceCounts {
@@ -260,6 +282,9 @@ impl StepContext<'_> {
                 memory.escape.update(p, goal, free_speed * k.dt, &self.params.stall, &self.params.escape, surfaces);
             force += push;
             memory.escape_started = started;
+            if started && self.follow.is_some() {
+                memory.follower.request_replan();
+            }
         }
         let command = self.kinematics.velocity_command(force, self.velocities[i], goal - p);
         let Some(limits) = &self.safety.map(|l| l.at(p)) else { return command };

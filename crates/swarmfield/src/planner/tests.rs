@@ -27,6 +27,7 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
         velocities: &velocities,
         safety: planner.params.safety_limits(),
         reach: planner.reach,
+        follow: None,
     };
     let oracle = ctx(Neighbours::AllPairs);
     let indexed = ctx(Neighbours::Indexed { lists: &lists, obstacles: &planner.obstacle_index });

@@ -164,6 +164,12 @@ pub struct PlannerFile {
     pub escape_max_steps: Option<u64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shortcut_buffer: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guide_lookahead: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guide_cell: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guide_max_cells: Option<u64>,
 }
 
 /// One `[[obstacles]]` entry. Which keys are required depends on `shape`.

@@ -22,7 +22,7 @@ pub use file::{
 pub use load::{Format, MAX_FILE_BYTES};
 pub use overrides::Override;
 pub use validate::{
-    MAX_DRONES, MAX_MAGNITUDE, MAX_OBSTACLES, MAX_RECORDED_SAMPLES, MAX_STEPS, MIN_INFLUENCE_DISTANCE,
+    MAX_DRONES, MAX_GUIDE_CELLS, MAX_MAGNITUDE, MAX_OBSTACLES, MAX_RECORDED_SAMPLES, MAX_STEPS, MIN_INFLUENCE_DISTANCE,
     check_record_budget,
 };
 pub use world::World;

@@ -11,7 +11,7 @@ use super::{Drone, Obstacle, Scenario, ScenarioFile};
 use crate::error::{Error, Problem, Result};
 use crate::geometry::{Shape, Sphere};
 use crate::math::{Real, Vec3};
-use crate::params::{Method, PlannerParams};
+use crate::params::{GuideParams, Method, PlannerParams};
 use crate::safety::SafetyMode;
 use std::collections::HashMap;
 
@@ -30,6 +30,8 @@ pub const MIN_INFLUENCE_DISTANCE: Real = 1e-6;
 /// and velocity) in memory; more than this (about 2.4 GB) is refused before planning by
 /// [`check_record_budget`].
 pub const MAX_RECORDED_SAMPLES: u64 = 50_000_000;
+/// At most this many cells in the guide's grid (`guide_max_cells`; 5 bytes each).
+pub const MAX_GUIDE_CELLS: u64 = 50_000_000;
 
 /// Refuses a plan whose recorded trajectory would exceed [`MAX_RECORDED_SAMPLES`] when every
 /// `every`-th step of `drones` drones is kept for up to `max_steps` steps. Checked before the
@@ -212,7 +214,7 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
             c.push(
                 "planner.method",
                 format!("{name:?}"),
-                "must be one of \"classical\", \"modified\", \"escape\", \"full\"",
+                "must be one of \"classical\", \"modified\", \"escape\", \"full\", \"guided\"",
             );
             d.method
         }),
@@ -269,6 +271,11 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
         stall: d.stall,
         escape: d.escape,
         shortcut_buffer: c.number("planner.shortcut_buffer", p.shortcut_buffer, d.shortcut_buffer, non_negative, "must be >= 0"),
+        guide: GuideParams {
+            lookahead: c.number("planner.guide_lookahead", p.guide_lookahead, d.guide.lookahead, positive, gt0),
+            cell: c.number("planner.guide_cell", p.guide_cell, d.guide.cell, positive, gt0),
+            max_cells: c.count("planner.guide_max_cells", p.guide_max_cells, d.guide.max_cells, 1_000, MAX_GUIDE_CELLS),
+        },
     };
     out.stall.step_epsilon = c.number("planner.stall_step", p.stall_step, d.stall.step_epsilon, positive, gt0);
     out.stall.step_count = c.count("planner.stall_step_count", p.stall_step_count, d.stall.step_count, 1, 1_000_000);
@@ -307,6 +314,9 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
 ///   weight is the paper's at least within `rho0` of the goal, where obstacles that sit near a
 ///   goal (GNRON) act (docs/ALGORITHM.md section 2). The problem is put on the key the file
 ///   sets: `R` when it is given, else `rho0` (against the default `R`).
+/// - `guide_lookahead <= influence_distance`: the sub-goal is checked to be in sight against the
+///   obstacles the step gathers, those within `rho0` at least. When it is not given, its default
+///   is lowered to `rho0`.
 fn relations(c: &mut Checker, p: &PlannerFile, out: &mut PlannerParams) {
     // A rule between two keys is only checked when both are valid on their own: compared with a
     // default standing in for an invalid value, it would only add noise.
@@ -325,6 +335,21 @@ fn relations(c: &mut Checker, p: &PlannerFile, out: &mut PlannerParams) {
                  to the goal, and a drone converging just outside the tolerance is not stalled",
                 fmt_num(tolerance),
                 fmt_num(2.0 * tolerance)
+            ),
+        );
+    }
+    if p.guide_lookahead.is_none() {
+        out.guide.lookahead = out.guide.lookahead.min(out.influence_distance);
+    } else if valid(c, &["planner.guide_lookahead", "planner.influence_distance"])
+        && out.guide.lookahead > out.influence_distance
+    {
+        c.push(
+            "planner.guide_lookahead",
+            fmt_num(out.guide.lookahead),
+            format!(
+                "must be at most planner.influence_distance ({}): the sub-goal is checked to be in sight \
+                 against the obstacles within it",
+                fmt_num(out.influence_distance)
             ),
         );
     }
@@ -527,6 +552,9 @@ pub(super) fn to_file(s: &Scenario) -> ScenarioFile {
             escape_radius: Some(p.escape.radius),
             escape_max_steps: Some(p.escape.max_steps as u64),
             shortcut_buffer: Some(p.shortcut_buffer),
+            guide_lookahead: Some(p.guide.lookahead),
+            guide_cell: Some(p.guide.cell),
+            guide_max_cells: Some(p.guide.max_cells as u64),
         },
         world: super::world::to_file(&s.world),
         obstacles: s.obstacles.iter().map(super::shapes::to_file).collect(),

@@ -46,6 +46,9 @@ pub enum TerminationReason {
     /// Every drone still short of its goal is held in place by the safety filter
     /// ([`crate::Planner::blocked`]): the scene is boxed in or infeasible.
     Blocked,
+    /// The guide proved before the flight that some drone's goal cannot be reached
+    /// ([`crate::Planner::unreachable`]; `guided` only): no step is flown.
+    Unreachable,
 }
 
 impl TerminationReason {
@@ -56,6 +59,7 @@ impl TerminationReason {
             Self::AllReached => "all_reached",
             Self::MaxSteps => "max_steps",
             Self::Blocked => "blocked",
+            Self::Unreachable => "unreachable",
         }
     }
 }
@@ -102,12 +106,16 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// A simulation of the scenario at time zero, drones at rest at their starts.
+    /// A simulation of the scenario at time zero, drones at rest at their starts. Under
+    /// `guided` every drone's route is planned here; when a goal cannot be reached the
+    /// simulation has already stopped ([`TerminationReason::Unreachable`]).
     #[must_use]
     pub fn new(scenario: &Scenario, options: SimOptions) -> Self {
-        let planner = Planner::with_index(scenario, options.index);
+        let mut planner = Planner::with_index(scenario, options.index);
         let p = scenario.params;
         let positions: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();
+        // Starts are validated, finite and one per drone: the planner cannot refuse them.
+        let _ = planner.plan_routes(&positions);
         let n = positions.len();
         let mut metrics = MetricsAccumulator::new(n, MetricsConfig::from_params(&p)).with_index(options.index);
         metrics.observe_start(&positions, planner.goals(), planner.obstacles());
@@ -258,12 +266,15 @@ impl Simulation {
         unfinished.peek().is_some() && unfinished.all(|(_, blocked)| blocked)
     }
 
-    /// The drones that ended the run early (with [`TerminationReason::Blocked`]: the blocked).
+    /// The drones that ended the run early (with [`TerminationReason::Blocked`]: the blocked;
+    /// with [`TerminationReason::Unreachable`]: those whose goals cannot be reached).
     fn stopped_drones(&self, termination: TerminationReason) -> Vec<String> {
+        let marked = |flags: &mut dyn Iterator<Item = bool>| -> Vec<String> {
+            flags.zip(&self.ids).filter(|(b, _)| *b).map(|(_, id)| id.clone()).collect()
+        };
         match termination {
-            TerminationReason::Blocked => {
-                self.planner.blocked().zip(&self.ids).filter(|(b, _)| *b).map(|(_, id)| id.clone()).collect()
-            }
+            TerminationReason::Blocked => marked(&mut self.planner.blocked()),
+            TerminationReason::Unreachable => marked(&mut self.planner.unreachable()),
             TerminationReason::AllReached | TerminationReason::MaxSteps => Vec::new(),
         }
     }
@@ -271,7 +282,9 @@ impl Simulation {
     fn check_termination(&self) -> Option<TerminationReason> {
         let params = self.planner.params();
         let tol = params.goal_tolerance;
-        if self.planner.goals_settled()
+        if self.step == 0 && self.planner.unreachable().any(|u| u) {
+            Some(TerminationReason::Unreachable)
+        } else if self.planner.goals_settled()
             && self.positions.iter().zip(self.planner.goals()).all(|(p, g)| p.distance(*g) <= tol)
         {
             Some(TerminationReason::AllReached)

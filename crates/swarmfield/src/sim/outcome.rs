@@ -21,6 +21,9 @@ pub struct PlanOutcome {
     pub shortened: Vec<Shortcut>,
     /// Every escape that started.
     pub escapes: Vec<EscapeEvent>,
+    /// The first route the guide planned for each drone (`guided` only; empty otherwise, and
+    /// for a drone without a route).
+    pub guides: Vec<Vec<Vec3>>,
     /// The timed trajectories (shortened where conflict-free, flown otherwise); `None` unless
     /// every step was recorded (`Record::Every(1)`, the default).
     pub timed: Option<TimedSwarm>,
@@ -52,6 +55,8 @@ impl Simulation {
         };
         let escapes: Vec<u32> = self.planner.escapes().collect();
         let interventions: Vec<u32> = self.planner.filter_interventions().collect();
+        let guide_lengths: Vec<Option<Real>> = self.planner.guide_lengths().collect();
+        let guide_replans: Vec<u32> = self.planner.guide_replans().collect();
         let m = &self.metrics;
         let drones: Vec<DroneReport> = (0..self.positions.len())
             .map(|i| {
@@ -66,6 +71,8 @@ impl Simulation {
                     straight_line_length: self.straight[i],
                     escapes: escapes[i],
                     filter_interventions: interventions[i],
+                    guide_length: guide_lengths[i],
+                    guide_replans: guide_replans[i],
                     min_clearance: metrics.min_clearance,
                     reversals: metrics.reversals,
                     reached_time_s: metrics.first_reached.map(|s| self.clock.time_s(s)),
@@ -107,11 +114,17 @@ impl Simulation {
                 d.trajectory_start_delay_s = Some(tr.start_delay_s);
             }
         }
+        let guides = if params.method.guides() {
+            self.planner.guide_routes().map(|r| r.map(|r| r.points().to_vec()).unwrap_or_default()).collect()
+        } else {
+            Vec::new()
+        };
         PlanOutcome {
             report,
             trajectory: self.recorder.into_trajectory(),
             shortened,
             escapes: self.planner.escape_events().to_vec(),
+            guides,
             timed,
         }
     }
