@@ -31,19 +31,26 @@
 //! | `forest` | K drones cross a cube of side L (on the ground) filled with M random spheres |
 //! | `swap` | K drones on a circle (or sphere, lifted to clear the ground) of diameter L fly to the antipodal points |
 //! | `corridor` | a closed wall of overlapping spheres, standing on the ground, with one round gap a drone fits through with margin |
+//! | `window` | a wall of boxes filling a fenced world floor to ceiling and fence to fence, with one window off every line of sight |
+//! | `cup` | a concave box cup open toward the drones, on every line of sight, with the goals behind it |
 
 mod corridor;
+mod cup;
 mod forest;
 mod gnron;
 mod paper;
 mod swap;
 mod trap;
+mod window;
 
 use crate::error::{Error, Result};
+use crate::geometry::Cuboid;
 use crate::math::{Real, Vec3};
 use crate::params::PlannerParams;
 use crate::rng::DroneRng;
-use crate::scenario::{DistanceOrOff, DroneFile, HeightOrNone, ObstacleFile, PlannerFile, ScenarioFile, WorldFile};
+use crate::scenario::{
+    BoundsFile, DistanceOrOff, DroneFile, HeightOrNone, ObstacleFile, PlannerFile, ScenarioFile, WorldFile,
+};
 
 /// Extra clearance (world units) every generated start and goal keeps beyond the validator's
 /// minimum, so that rounding never puts a drone on the boundary of a safety ball.
@@ -70,11 +77,16 @@ pub enum Family {
     Swap,
     /// A wall of spheres with one gap.
     Corridor,
+    /// A wall from fence to fence and floor to ceiling with one window off the lines of sight.
+    Window,
+    /// A concave cup open toward the drones, goals behind it.
+    Cup,
 }
 
 impl Family {
     /// Every family, in documentation order.
-    pub const ALL: [Self; 6] = [Self::Paper, Self::Gnron, Self::Trap, Self::Forest, Self::Swap, Self::Corridor];
+    pub const ALL: [Self; 8] =
+        [Self::Paper, Self::Gnron, Self::Trap, Self::Forest, Self::Swap, Self::Corridor, Self::Window, Self::Cup];
 
     /// The family's name on the command line and in sweep output.
     ///
@@ -90,6 +102,8 @@ impl Family {
             Self::Forest => "forest",
             Self::Swap => "swap",
             Self::Corridor => "corridor",
+            Self::Window => "window",
+            Self::Cup => "cup",
         }
     }
 
@@ -200,6 +214,8 @@ pub fn generate(family: Family, seed: u64, options: &GenOptions) -> Result<Scena
         Family::Forest => forest::generate(&mut rng, options)?,
         Family::Swap => swap::generate(&mut rng, options)?,
         Family::Corridor => corridor::generate(&mut rng, options)?,
+        Family::Window => window::generate(&mut rng, options)?,
+        Family::Cup => cup::generate(&mut rng, options)?,
     };
     scene.name = format!("{}-{seed}", family.name());
     Ok(scene.into_file(seed, options.paper_weight, family == Family::Paper))
@@ -249,7 +265,11 @@ struct Scene {
     safety_radius: Real,
     /// The floor height (`[world]` floor), if the scene has a ground.
     floor: Option<Real>,
+    /// The geofence box `(min, max)` (`[world]` bounds), if the scene has one.
+    bounds: Option<(Vec3, Vec3)>,
     spheres: Vec<(Vec3, Real)>,
+    /// Axis-aligned boxes `(centre, size)`.
+    boxes: Vec<(Vec3, Vec3)>,
     starts: Vec<Vec3>,
     goals: Vec<Vec3>,
 }
@@ -259,9 +279,10 @@ impl Scene {
         Self { safety_radius: PlannerParams::default().safety_radius, floor: Some(GROUND), ..Self::default() }
     }
 
-    /// Smallest clearance (surface distance) from `p` to the spheres placed so far.
+    /// Smallest clearance (surface distance) from `p` to the spheres and boxes placed so far.
     fn clearance(&self, p: Vec3) -> Real {
-        self.spheres.iter().map(|&(c, r)| p.distance(c) - r).fold(Real::INFINITY, Real::min)
+        let boxes = self.boxes.iter().map(|&(center, size)| Cuboid { center, size }.distance(p).distance);
+        self.spheres.iter().map(|&(c, r)| p.distance(c) - r).chain(boxes).fold(Real::INFINITY, Real::min)
     }
 
     /// Whether a drone may start or end at `p` among the spheres and the points `others`, above
@@ -286,6 +307,7 @@ impl Scene {
     fn lift(&mut self, height: Real) {
         let up = Vec3::Z * height;
         self.spheres.iter_mut().for_each(|(c, _)| *c += up);
+        self.boxes.iter_mut().for_each(|(c, _)| *c += up);
         self.starts.iter_mut().chain(&mut self.goals).for_each(|p| *p += up);
     }
 
@@ -357,7 +379,11 @@ impl Scene {
             name: Some(self.name),
             seed: Some(seed),
             planner,
-            world: self.floor.map(|f| WorldFile { floor: Some(HeightOrNone::Height(f)), ..WorldFile::default() }),
+            world: (self.floor.is_some() || self.bounds.is_some()).then(|| WorldFile {
+                floor: self.floor.map(HeightOrNone::Height),
+                bounds: self.bounds.map(|(lo, hi)| BoundsFile { min: Some(round(lo)), max: Some(round(hi)) }),
+                ..WorldFile::default()
+            }),
             obstacles: self
                 .spheres
                 .iter()
@@ -366,6 +392,12 @@ impl Scene {
                     radius: Some(round6(r)),
                     ..ObstacleFile::default()
                 })
+                .chain(self.boxes.iter().map(|&(c, size)| ObstacleFile {
+                    shape: Some("box".into()),
+                    center: Some(round(c)),
+                    size: Some(round(size)),
+                    ..ObstacleFile::default()
+                }))
                 .collect(),
             drones: self
                 .starts
