@@ -31,7 +31,17 @@ fn run_json_has_the_documented_keys() {
     let drones = v["drones"].as_array().unwrap();
     assert_eq!(drones.len(), 5);
     for d in drones {
-        for key in ["id", "reached", "final_distance", "path_length", "optimized_length", "escapes", "min_clearance"] {
+        for key in [
+            "id",
+            "reached",
+            "final_distance",
+            "path_length",
+            "optimized_length",
+            "escapes",
+            "min_clearance",
+            "guide_length",
+            "guide_replans",
+        ] {
             assert!(d.get(key).is_some(), "missing drones[].{key}");
         }
     }
@@ -98,7 +108,7 @@ fn compare_table_has_a_row_per_method() {
     let out = swarmfield().arg("compare").arg(scenario("paper.toml")).output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    for m in ["classical", "modified", "escape", "full"] {
+    for m in ["classical", "modified", "escape", "full", "guided"] {
         assert!(text.lines().any(|l| l.trim_start().starts_with(m)), "no row for {m}:\n{text}");
     }
     for col in ["success", "reached", "steps", "flown", "shortened", "min sep", "min clear", "collisions", "escapes"] {
@@ -557,4 +567,72 @@ fn issue11_set_overrides_are_applied_before_validation_like_the_file() {
         .unwrap();
     let reports: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(reports[3]["steps"], run_json(&edited, &["--set", "planner.dt=0.05"]).1["steps"]);
+}
+
+/// A scene whose second drone's goal sits in a closed box of six walls.
+const CAGED_GOAL: &str = r#"
+name = "caged"
+[world]
+floor = 0.0
+[[drones]]
+start = [0.0, 0.0, 3.0]
+goal = [12.0, 0.0, 3.0]
+[[drones]]
+start = [0.0, 4.0, 3.0]
+goal = [12.0, 10.0, 5.0]
+"#;
+
+fn caged_goal(dir: &Path) -> PathBuf {
+    let mut text = CAGED_GOAL.to_owned();
+    for (axis, side) in [(0, -1.0), (0, 1.0), (1, -1.0), (1, 1.0), (2, -1.0), (2, 1.0)] {
+        let (mut center, mut size) = ([12.0, 10.0, 5.0], [4.0; 3]);
+        center[axis] += side * 1.75;
+        size[axis] = 0.5;
+        text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = {center:?}\nsize = {size:?}\n");
+    }
+    let path = dir.join("caged.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn issue13_an_unreachable_goal_ends_the_run_before_the_flight() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = caged_goal(dir.path());
+    let out = swarmfield().arg("run").arg(&path).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("stopped: unreachable: d2"), "{stderr}");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!((v["method"].as_str(), v["termination"].as_str()), (Some("guided"), Some("unreachable")));
+    assert_eq!(v["stopped_drones"], serde_json::json!(["d2"]));
+    // Found before the flight: no step of the budget is spent.
+    assert_eq!((v["steps"].as_u64(), v["success"].as_bool()), (Some(0), Some(false)));
+    assert!(v["drones"][0]["guide_length"].as_f64().is_some_and(|l| (l - 12.0).abs() < 1e-9));
+    assert!(v["drones"][1]["guide_length"].is_null());
+    // The table says so too, and a result folder is written as for any run.
+    let out_dir = dir.path().join("out");
+    let out = swarmfield().arg("run").arg(&path).arg("--out").arg(&out_dir).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("stopped: unreachable"));
+    assert!(out_dir.join("metrics.json").exists() && out_dir.join("trajectories.csv").exists());
+    // The paper's methods have no guide: they fly, and fail on the budget.
+    let (code, v) = run_json(&path, &["--method", "full", "--set", "planner.max_steps=300"]);
+    assert_eq!((code, v["termination"].as_str(), v["steps"].as_u64()), (1, Some("max_steps"), Some(300)));
+}
+
+#[test]
+fn issue13_guided_reports_its_routes_and_the_other_methods_none() {
+    let (code, v) = run_json(&scenario("trap.toml"), &["--method", "guided"]);
+    assert_eq!(code, 0);
+    for d in v["drones"].as_array().unwrap() {
+        let (route, straight) = (d["guide_length"].as_f64().unwrap(), d["straight_line_length"].as_f64().unwrap());
+        // Round the sphere on the line of sight: longer than the straight line, not by much.
+        assert!(route > straight && route < 1.2 * straight, "route {route}, straight {straight}");
+        assert!(d["guide_replans"].as_u64().is_some());
+    }
+    let (_, v) = run_json(&scenario("trap.toml"), &["--method", "full"]);
+    for d in v["drones"].as_array().unwrap() {
+        assert!(d["guide_length"].is_null() && d["guide_replans"] == 0);
+    }
 }

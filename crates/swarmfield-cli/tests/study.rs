@@ -8,7 +8,11 @@ use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-const FAMILIES: [&str; 6] = ["paper", "gnron", "trap", "forest", "swap", "corridor"];
+const FAMILIES: [&str; 8] = ["paper", "gnron", "trap", "forest", "swap", "corridor", "window", "cup"];
+/// The families of the paper's study (docs/RESULTS.md table 1), swept under every method.
+const PAPER_FAMILIES: [&str; 6] = ["paper", "gnron", "trap", "forest", "swap", "corridor"];
+/// Every method, as `sweep --methods all` runs them.
+const METHODS: usize = 5;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_swarmfield"))
@@ -134,7 +138,7 @@ fn sweep_is_the_same_on_one_and_two_threads() {
     let (one, two) = (dir.path().join("1.jsonl"), dir.path().join("2.jsonl"));
     sweep(&["swap", "--seeds", "0..4", "--threads", "1"], &one).success();
     sweep(&["swap", "--seeds", "0..4", "--threads", "2"], &two).success();
-    assert_eq!(line_set(&one).len(), 16);
+    assert_eq!(line_set(&one).len(), 4 * METHODS);
     assert_eq!(line_set(&one), line_set(&two));
 }
 
@@ -186,13 +190,13 @@ fn sweep_interrupted_by_sigint_then_rerun_gives_the_same_lines() {
     let (full, interrupted) = (dir.path().join("full.jsonl"), dir.path().join("int.jsonl"));
     let args = ["sweep", "paper", "--seeds", "0..16", "--threads", "1", "--out"];
     // The test hook holds the one worker after its second line until the signal, so exactly
-    // two of the 64 jobs are done when it arrives, whatever the machine's speed.
+    // two of the 80 jobs are done when it arrives, whatever the machine's speed.
     let mut interrupted_args: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_ref()).collect();
     interrupted_args.push(interrupted.as_os_str());
     let (status, stderr) = support::interrupt_when_paused(&interrupted_args, 2, "jobs");
     assert_eq!(status.code(), Some(130), "an interrupted sweep exits 130: {stderr}");
     assert!(stderr.contains("sweep: 2 job(s) run, 0 already in"), "{stderr}");
-    assert!(stderr.contains(", 62 left") && stderr.contains("interrupted; rerun the same command"), "{stderr}");
+    assert!(stderr.contains(", 78 left") && stderr.contains("interrupted; rerun the same command"), "{stderr}");
     let partial = line_set(&interrupted);
     assert_eq!(std::fs::read_to_string(&interrupted).unwrap().lines().count(), 2, "exactly the two finished lines");
     assert_eq!(partial.len(), 2);
@@ -200,12 +204,12 @@ fn sweep_interrupted_by_sigint_then_rerun_gives_the_same_lines() {
     let resumed = bin().args(args).arg(&interrupted).output().unwrap();
     let resumed_stderr = String::from_utf8_lossy(&resumed.stderr);
     assert_eq!(resumed.status.code(), Some(0), "{resumed_stderr}");
-    assert!(resumed_stderr.contains("sweep: 62 job(s) run, 2 already in"), "{resumed_stderr}");
+    assert!(resumed_stderr.contains("sweep: 78 job(s) run, 2 already in"), "{resumed_stderr}");
     bin().args(args).arg(&full).assert().success();
     assert_eq!(line_set(&interrupted), line_set(&full));
     assert!(partial.is_subset(&line_set(&full)));
-    assert_eq!(line_set(&full).len(), 64);
-    assert_eq!(std::fs::read_to_string(&interrupted).unwrap().lines().count(), 64, "no job ran twice");
+    assert_eq!(line_set(&full).len(), 16 * METHODS);
+    assert_eq!(std::fs::read_to_string(&interrupted).unwrap().lines().count(), 16 * METHODS, "no job ran twice");
 }
 
 #[test]
@@ -301,9 +305,14 @@ fn method_claims_hold_on_every_family() {
     let dir = tmp();
     let out: PathBuf = dir.path().join("claims.jsonl");
     for family in FAMILIES {
-        // The corridor's wall holds over a hundred spheres; fewer seeds keep the debug build's time sane.
-        let seeds = if family == "corridor" { "0..6" } else { "0..24" };
-        sweep(&[family, "--seeds", seeds], &out).success();
+        if PAPER_FAMILIES.contains(&family) {
+            // The corridor's wall holds over a hundred spheres: fewer seeds of the paper's methods
+            // keep the debug build's time sane.
+            let seeds = if family == "corridor" { "0..8" } else { "0..24" };
+            sweep(&[family, "--seeds", seeds, "--methods", "all"], &out).success();
+        }
+        // Issue 13's claim, on two dozen scenes of every family: full against guided.
+        sweep(&[family, "--seeds", "0..24", "--methods", "full,guided"], &out).success();
     }
     let mut by_key: BTreeMap<(String, u64, String), Value> = BTreeMap::new();
     for line in lines(&out) {
@@ -327,22 +336,41 @@ fn method_claims_hold_on_every_family() {
     for family in FAMILIES {
         let seeds: BTreeSet<u64> = by_key.keys().filter(|(f, _, _)| f == family).map(|k| k.1).collect();
         for seed in seeds {
-            let (modified, escape, full) =
-                (get(family, seed, "modified"), get(family, seed, "escape"), get(family, seed, "full"));
-            assert!(
-                !(modified["success"] == true && escape["success"] == false),
-                "{family} seed {seed}: escape loses a scene modified wins"
-            );
-            if escape["collisions"] == 0 {
-                assert_eq!(full["collisions"], 0, "{family} seed {seed}: full collides where escape did not");
+            let (full, guided) = (get(family, seed, "full"), get(family, seed, "guided"));
+            if by_key.contains_key(&(family.to_owned(), seed, "modified".to_owned())) {
+                let (modified, escape) = (get(family, seed, "modified"), get(family, seed, "escape"));
+                assert!(
+                    !(modified["success"] == true && escape["success"] == false),
+                    "{family} seed {seed}: escape loses a scene modified wins"
+                );
+                if escape["collisions"] == 0 {
+                    assert_eq!(full["collisions"], 0, "{family} seed {seed}: full collides where escape did not");
+                }
             }
-            let (flown, shortened) =
-                (full["path_length"].as_f64().unwrap(), full["optimized_length"].as_f64().unwrap());
-            assert!(shortened <= flown, "{family} seed {seed}: shortened {shortened} > flown {flown}");
-            for d in full["drones"].as_array().unwrap() {
-                assert!(d["optimized_length"].as_f64().unwrap() <= d["path_length"].as_f64().unwrap());
+            // Issue 13: the guide never loses a scene that full wins, and never collides.
+            assert!(
+                !(full["success"] == true && guided["success"] == false),
+                "{family} seed {seed}: guided loses a scene full wins"
+            );
+            assert_eq!(guided["collisions"], 0, "{family} seed {seed}: guided collides");
+            for report in [full, guided] {
+                let (flown, shortened) =
+                    (report["path_length"].as_f64().unwrap(), report["optimized_length"].as_f64().unwrap());
+                assert!(shortened <= flown, "{family} seed {seed}: shortened {shortened} > flown {flown}");
+                for d in report["drones"].as_array().unwrap() {
+                    assert!(d["optimized_length"].as_f64().unwrap() <= d["path_length"].as_f64().unwrap());
+                }
             }
         }
+    }
+    // Where the way leads first away from the goal, the guide gets through and the field alone does not.
+    for family in ["corridor", "window", "cup"] {
+        assert!(
+            count(family, "guided", "success") >= 7,
+            "{family}: guided wins {} of 8",
+            count(family, "guided", "success")
+        );
+        assert!(count(family, "guided", "success") > count(family, "full", "success"), "{family}");
     }
 }
 
@@ -350,7 +378,8 @@ fn method_claims_hold_on_every_family() {
 fn issue11_sweep_set_applies_to_every_job_and_is_validated() {
     let dir = tmp();
     let out = dir.path().join("set.jsonl");
-    sweep(&["gnron", "--seeds", "2..4", "--methods", "full", "--set", "planner.max_speed=1.5"], &out).success();
+    // `run` flies a generated scene's default method, `guided`.
+    sweep(&["gnron", "--seeds", "2..4", "--methods", "guided", "--set", "planner.max_speed=1.5"], &out).success();
     // Each line equals `run --json --set ...` on the generated scene (family sweeps)...
     for seed in [2, 3] {
         let scene = dir.path().join(format!("g{seed}.toml"));
@@ -370,7 +399,7 @@ fn issue11_sweep_set_applies_to_every_job_and_is_validated() {
     std::fs::create_dir(&folder).unwrap();
     std::fs::copy(dir.path().join("g3.toml"), folder.join("g3.toml")).unwrap();
     let folder_out = dir.path().join("folder.jsonl");
-    sweep(&[folder.to_str().unwrap(), "--methods", "full", "--set", "planner.max_speed=1.5"], &folder_out).success();
+    sweep(&[folder.to_str().unwrap(), "--methods", "guided", "--set", "planner.max_speed=1.5"], &folder_out).success();
     let line = &lines(&folder_out)[0];
     assert_eq!(line["steps"], lines(&out).into_iter().find(|l| l["seed"] == 3).unwrap()["steps"]);
 

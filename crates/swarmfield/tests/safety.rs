@@ -131,11 +131,12 @@ fn random_scene(seed: u64, method: Method) -> Option<Scenario> {
 #[test]
 fn the_filter_never_collides_in_generated_scenes_of_every_family() {
     let (mut scenes, mut intervened) = (0, 0);
+    let methods = [Method::Classical, Method::Full, Method::Guided];
     for family in Family::ALL {
         for seed in 0..12 {
             let file = generate(family, seed, &GenOptions::default()).unwrap();
             let mut scenario = Scenario::from_file(&file, "generated").unwrap();
-            for method in [Method::Classical, Method::Full] {
+            for method in methods {
                 scenario.params.method = method;
                 scenario.params.max_steps = 2500;
                 let report = fly(&scenario);
@@ -146,7 +147,10 @@ fn the_filter_never_collides_in_generated_scenes_of_every_family() {
         }
     }
     // Classical APF alone collides in the swap and trap families: the filter had work to do.
-    assert!(scenes == 144 && intervened >= 20, "{intervened} of {scenes} scenes needed the filter");
+    assert!(
+        scenes == Family::ALL.len() * 12 * methods.len() && intervened >= 20,
+        "{intervened} of {scenes} scenes needed the filter"
+    );
 }
 
 #[test]
@@ -198,12 +202,17 @@ fn a_drone_walled_in_is_reported_blocked_early() {
     assert!(fly(&scenario).collisions > 0);
 }
 
-/// The keys a report had before the safety layer, recursively: what the pins hold.
+/// The keys a report had before the safety layer and the guide, recursively: what the pins hold.
 fn without_new_keys(value: &serde_json::Value) -> serde_json::Value {
     match value {
         serde_json::Value::Object(map) => map
             .iter()
-            .filter(|(k, _)| !matches!(k.as_str(), "safety" | "filter_interventions" | "stopped_drones"))
+            .filter(|(k, _)| {
+                !matches!(
+                    k.as_str(),
+                    "safety" | "filter_interventions" | "stopped_drones" | "guide_length" | "guide_replans"
+                )
+            })
             .map(|(k, v)| (k.clone(), without_new_keys(v)))
             .collect(),
         serde_json::Value::Array(items) => items.iter().map(without_new_keys).collect(),
@@ -228,7 +237,7 @@ fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
         scenario.params.safety = SafetyMode::Off;
         // The pins predate world surfaces too: the bundled scenes now stand on a floor.
         scenario.world = World::default();
-        for method in Method::ALL {
+        for method in Method::PAPER {
             scenario.params.method = method;
             let pinned: serde_json::Value = serde_json::from_str(
                 &std::fs::read_to_string(format!("{root}/crates/swarmfield/tests/pinned/{name}.{method}.json"))

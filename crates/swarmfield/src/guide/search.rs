@@ -20,7 +20,7 @@
 //! **Tightening.** The pulled route turns at cell centres, up to a cell away from the obstacle it
 //! turns round; each corner is then moved toward the segment between its neighbours as far as
 //! both of its segments stay in sight, and dropped where they see each other. Pulling again on
-//! the route resampled every cell edge slides the corners along the obstacles; after three
+//! the route resampled every two cell edges slides the corners along the obstacles; after three
 //! rounds the route is within a few percent of the shortest one (measured in the oracle tests).
 //! Every round only replaces pieces of the route by straight segments in sight, so the length
 //! never grows and every point keeps what the cell path promised.
@@ -101,7 +101,7 @@ pub(crate) fn cell_path(grid: &OccupancyGrid, from: usize, to: usize, covered: &
             let penalty = match grid.occupancy(j) {
                 _ if j == to => BUFFERED_COST,
                 Occupancy::Solid => return None,
-                _ if covered.contains(&j) => NARROW_PENALTY,
+                _ if !covered.is_empty() && covered.contains(&j) => NARROW_PENALTY,
                 Occupancy::Narrow => NARROW_PENALTY,
                 Occupancy::Clear => CLEAR_PENALTY,
                 Occupancy::Buffered => BUFFERED_COST,
@@ -113,7 +113,7 @@ pub(crate) fn cell_path(grid: &OccupancyGrid, from: usize, to: usize, covered: &
 }
 
 /// The route through the cell path `cells` from `from` (in the first cell) to `to` (in the
-/// last): string pulling, tightening, then again on the route resampled every cell edge (see the
+/// last): string pulling, tightening, then again on the route resampled every two cell edges (see the
 /// module docs). Returns the route's points and, per segment, the class its points keep.
 pub(crate) fn smooth(sight: &Sight<'_>, from: Vec3, to: Vec3, cells: &[usize]) -> (Vec<Vec3>, Vec<Occupancy>) {
     let n = cells.len();
@@ -126,7 +126,7 @@ pub(crate) fn smooth(sight: &Sight<'_>, from: Vec3, to: Vec3, cells: &[usize]) -
     let mut needs: Vec<Occupancy> = (1..n).map(|k| class(k - 1).min(class(k))).collect();
     for round in 0..SMOOTHING_ROUNDS {
         if round > 0 {
-            (points, needs) = resample(&points, &needs, sight.grid.cell_size());
+            (points, needs) = resample(&points, &needs, 2.0 * sight.grid.cell_size());
         }
         (points, needs) = pull(sight, &points, &needs);
         tighten(sight, &mut points, &mut needs);
@@ -152,27 +152,43 @@ fn resample(points: &[Vec3], needs: &[Occupancy], spacing: f64) -> (Vec<Vec3>, V
     (out, out_needs)
 }
 
-/// String pulling of a polyline whose segment `k` keeps class `needs[k]`: from each anchor, the
-/// farthest later point in sight at the worst class of the segments between.
+/// String pulling of a polyline whose segment `k` keeps class `needs[k]`: from each anchor, a
+/// far later point in sight at the worst class of the segments between, found by galloping
+/// (`anchor + 2, + 4, + 8, ...`) and then bisecting between the last point in sight and the first
+/// out of it, so a route of `n` points costs `O(n log n)` sight tests rather than `O(n^2)`.
 fn pull(sight: &Sight<'_>, points: &[Vec3], needs: &[Occupancy]) -> (Vec<Vec3>, Vec<Occupancy>) {
     let n = points.len();
+    // The worst class of the segments from `a` to `b`.
+    let worst = |a: usize, b: usize| needs[a..b].iter().copied().min().unwrap_or(Occupancy::Narrow);
+    let seen = |a: usize, b: usize| sight.clear(points[a], points[b], worst(a, b), a == 0, b == n - 1);
     let mut out = vec![points[0]];
     let mut out_needs = Vec::new();
     let mut anchor = 0;
     while anchor + 1 < n {
-        let mut worst = needs[anchor];
-        let (mut reach, mut reach_need) = (anchor + 1, worst);
-        for j in anchor + 2..n {
-            worst = worst.min(needs[j - 1]);
-            if sight.clear(points[anchor], points[j], worst, anchor == 0, j == n - 1) {
-                (reach, reach_need) = (j, worst);
+        let (mut good, mut bad) = (anchor + 1, None);
+        let mut step = 1;
+        while bad.is_none() && good + 1 < n {
+            let probe = (good + step).min(n - 1);
+            if seen(anchor, probe) {
+                good = probe;
+                step *= 2;
             } else {
-                break;
+                bad = Some(probe);
             }
         }
-        out.push(points[reach]);
-        out_needs.push(reach_need);
-        anchor = reach;
+        if let Some(mut bad) = bad {
+            while bad - good > 1 {
+                let mid = good + (bad - good) / 2;
+                if seen(anchor, mid) {
+                    good = mid;
+                } else {
+                    bad = mid;
+                }
+            }
+        }
+        out.push(points[good]);
+        out_needs.push(worst(anchor, good));
+        anchor = good;
     }
     (out, out_needs)
 }
