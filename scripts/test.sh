@@ -17,8 +17,9 @@ if [ -f tests/browser/package.json ]; then
   fi
   page="$(mktemp -d)/paper.html"
   # paper.toml plans successfully, so any exit status but 0 (1 is a failed plan) means the page
-  # the browser tests load is missing or not the one they expect: stop here (set -e).
-  cargo run --release --locked -q -p swarmfield-cli -- run scenarios/paper.toml --html "$page" >/dev/null
+  # the browser tests load is missing or not the one they expect: stop here (set -e). It is flown
+  # guided, so the page has guide routes for the toggle's test.
+  cargo run --release --locked -q -p swarmfield-cli -- run scenarios/paper.toml --method guided --html "$page" >/dev/null
   if [ ! -s "$page" ]; then
     echo "scripts/test.sh: $page was not written" >&2
     exit 1

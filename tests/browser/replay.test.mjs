@@ -141,7 +141,7 @@ test('page loads from file:// without console errors or network requests', { ski
   const foreign = requests.filter((u) => !/^(file|data|blob):/.test(u));
   assert.deepEqual(foreign, [], 'every request stays on file:, data: or blob:');
   for (const id of ['view', 'play', 'slider', 'speed', 'time-readout', 'goal-readout', 'sep-readout',
-    'toggle-flown', 'toggle-shortened', 'toggle-obstacles', 'reset-view', 'legend']) {
+    'toggle-flown', 'toggle-shortened', 'toggle-guides', 'toggle-obstacles', 'reset-view', 'legend']) {
     assert.equal(await page.locator(`#${id}`).count(), 1, `#${id} exists once`);
   }
   await page.close();
@@ -253,6 +253,39 @@ test('toggles, speed, orbit and reset view redraw the canvas', { skip }, async (
   await snap(page, 'reset');
   const reset = await pixelDiff(page, 'initial', 'reset');
   assert.ok(reset < 0.001, `reset view restores the initial camera (${reset} of pixels differ)`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the guide routes toggle shows and hides the routes, and is off without any', { skip }, async () => {
+  const { page, errors } = await openPage();
+  await page.waitForTimeout(200);
+  const { hasGuides, routes } = await page.evaluate(() => {
+    const scene = JSON.parse(document.getElementById('scene-data').textContent);
+    return {
+      hasGuides: window.swarmfieldReplay.hasGuides,
+      routes: scene.drones.filter((d) => (d.guide || []).length > 1).length,
+    };
+  });
+  assert.equal(hasGuides, routes > 0, 'the page knows whether the scene has guide routes');
+  const toggle = page.locator('#toggle-guides');
+  if (!hasGuides) {
+    assert.ok(await toggle.isDisabled(), 'without routes the toggle is disabled');
+    await page.close();
+    return;
+  }
+  assert.ok(await toggle.isChecked(), 'routes are shown at first');
+  await snap(page, 'with');
+  await page.click('#toggle-guides');
+  await page.waitForTimeout(100);
+  await snap(page, 'without');
+  const hidden = await pixelDiff(page, 'with', 'without');
+  assert.ok(hidden > 0.0005, `hiding the guide routes changes the picture (${hidden})`);
+  await page.click('#toggle-guides');
+  await page.waitForTimeout(100);
+  await snap(page, 'again');
+  const restored = await pixelDiff(page, 'with', 'again');
+  assert.ok(restored < 0.001, `showing them again restores it (${restored} of pixels differ)`);
   assert.deepEqual(errors, []);
   await page.close();
 });

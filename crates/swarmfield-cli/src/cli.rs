@@ -105,6 +105,10 @@ pub struct FigureArgs {
     /// Write a self-contained interactive 3D replay page (.html).
     #[arg(long, value_name = "FILE")]
     pub html: Option<PathBuf>,
+    /// Leave the guide routes (`guided`) out of the figures, and start the replay page with
+    /// them hidden (its toggle shows them).
+    #[arg(long)]
+    pub hide_guides: bool,
 }
 
 /// `swarmfield compare`.
@@ -119,6 +123,9 @@ pub struct CompareArgs {
     /// Draw the five methods in a grid of two columns (.png or .svg).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Leave the guide routes out of the figure.
+    #[arg(long)]
+    pub hide_guides: bool,
     /// Replace an existing figure.
     #[arg(long)]
     pub force: bool,

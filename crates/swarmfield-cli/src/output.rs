@@ -189,14 +189,21 @@ pub fn write_result_dir(dir: &Path, scenario: &Scenario, outcome: &PlanOutcome, 
         let via_points = serde_json::json!({
             "version": 1,
             "method": outcome.report.method,
-            "drones": scenario.drones.iter().enumerate().map(|(i, d)| serde_json::json!({
-                "id": d.id,
-                "flown_points": outcome.trajectory.frames.len(),
-                "via_points": outcome.shortened.get(i).map(|s| s.points.iter().map(|p| p.to_array()).collect::<Vec<_>>()),
-                "escapes": outcome.escapes.iter().filter(|e| e.drone == i).map(|e| serde_json::json!({
-                    "step": e.step, "position": e.position.to_array(), "direction": e.direction.to_array(),
-                })).collect::<Vec<_>>(),
-            })).collect::<Vec<_>>(),
+            "drones": scenario.drones.iter().enumerate().map(|(i, d)| {
+                let mut drone = serde_json::json!({
+                    "id": d.id,
+                    "flown_points": outcome.trajectory.frames.len(),
+                    "via_points": outcome.shortened.get(i).map(|s| s.points.iter().map(|p| p.to_array()).collect::<Vec<_>>()),
+                    "escapes": outcome.escapes.iter().filter(|e| e.drone == i).map(|e| serde_json::json!({
+                        "step": e.step, "position": e.position.to_array(), "direction": e.direction.to_array(),
+                    })).collect::<Vec<_>>(),
+                });
+                // Only a guided plan has routes: the other methods' files are as they were.
+                if let Some(route) = outcome.guides.get(i) {
+                    drone["guide"] = route.iter().map(|p| p.to_array()).collect::<Vec<_>>().into();
+                }
+                drone
+            }).collect::<Vec<_>>(),
         });
         let scenario_toml = toml::to_string(&scenario.to_file()).context("cannot serialise the scenario")?;
         let [trajectories, via, metrics, timed_name, scenario_name] = RESULT_FILES;

@@ -10,8 +10,8 @@ use swarmfield_viz::{DroneView, ObstacleView, SceneView};
 
 /// Size of the scene figure (3D view and top view side by side).
 pub const SCENE_SIZE: (u32, u32) = (1600, 800);
-/// Size of the 2x2 comparison figure.
-pub const COMPARE_SIZE: (u32, u32) = (1600, 1300);
+/// Size of the comparison figure: five panels in three rows of two.
+pub const COMPARE_SIZE: (u32, u32) = (1600, 1900);
 /// Size of the convergence figure.
 pub const CONVERGENCE_SIZE: (u32, u32) = (1200, 700);
 
@@ -65,6 +65,7 @@ pub fn scene_view(scenario: &Scenario, outcome: &PlanOutcome, title: &str) -> Sc
             view.shortened =
                 outcome.shortened.get(i).map(|s| s.points.iter().map(|p| p.to_array()).collect()).unwrap_or_default();
             view.escapes = outcome.escapes.iter().filter(|e| e.drone == i).map(|e| e.position.to_array()).collect();
+            view.guide = outcome.guides.get(i).map(|r| r.iter().map(|p| p.to_array()).collect()).unwrap_or_default();
             view.reached = outcome.report.drones.get(i).is_some_and(|r| r.reached);
             view
         })
@@ -88,6 +89,7 @@ fn assemble(
         drones,
         subtitle: Some(headline(report)),
         goal_tolerance: Some(scenario.params.goal_tolerance),
+        show_guides: true,
     }
 }
 
@@ -156,6 +158,7 @@ pub fn scene_from_result_dir(dir: &Path) -> Result<SceneView> {
                     .as_array()
                     .map(|e| points(&serde_json::Value::Array(e.iter().map(|x| x["position"].clone()).collect())))
                     .unwrap_or_default();
+                view.guide = points(&v["guide"]);
             }
             view.reached = metrics.drones.get(i).is_some_and(|r| r.reached);
             view

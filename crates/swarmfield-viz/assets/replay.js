@@ -83,6 +83,7 @@
       count: samples.length,
       flown: thin(samples, MAX_PATH_VERTICES),
       shortened: thin(d.shortened || [], MAX_PATH_VERTICES),
+      guide: thin(d.guide || [], MAX_PATH_VERTICES),
       escapes: thin(d.escapes || [], 300),
       reached: !!d.reached,
     };
@@ -94,7 +95,9 @@
   drones.forEach(function (d) {
     d.flownCoarse = thin(d.flown, coarseMax);
     d.shortenedCoarse = thin(d.shortened, coarseMax);
+    d.guideCoarse = thin(d.guide, coarseMax);
   });
+  var hasGuides = drones.some(function (d) { return d.guide.length > 1; });
   var interacting = false, settleTimer = null;
   var maxSamples = drones.reduce(function (m, d) { return Math.max(m, d.count); }, 0);
   var duration = maxSamples > 1 ? (maxSamples - 1) * dt : 0;
@@ -148,6 +151,7 @@
       add(d.start, safety); add(d.goal, safety);
       for (var k = 0; k < d.count; k++) add(sampleAt(d, k), safety);
       d.shortened.forEach(function (p) { add(p, safety); });
+      d.guide.forEach(function (p) { add(p, safety); });
     });
     if (!(lo[0] <= hi[0])) { lo = [-1, -1, -1]; hi = [1, 1, 1]; }
     var largest = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
@@ -259,12 +263,13 @@
   function radiusPx(r, depth) { return cam.focal * r / Math.max(depth, cam.near); }
 
   // ---------------------------------------------------------------- state and controls
-  var state = { t: 0, playing: false, speed: 1, flown: true, shortened: true, obstacles: true };
+  var state = { t: 0, playing: false, speed: 1, flown: true, shortened: true, guides: true, obstacles: true };
   var el = function (id) { return document.getElementById(id); };
   var ui = {
     play: el('play'), slider: el('slider'), speed: el('speed'), time: el('time-readout'),
     goal: el('goal-readout'), sep: el('sep-readout'), flown: el('toggle-flown'),
-    shortened: el('toggle-shortened'), obstacles: el('toggle-obstacles'), reset: el('reset-view'),
+    shortened: el('toggle-shortened'), guides: el('toggle-guides'), obstacles: el('toggle-obstacles'),
+    reset: el('reset-view'),
     legend: el('legend'), duration: el('duration'), meta: el('meta'), stage: el('stage'),
   };
 
@@ -399,6 +404,10 @@
       if (state.flown) addPath(interacting ? d.flownCoarse : d.flown, { rgb: d.rgb, width: 1.5, alpha: 0.6 });
     });
     drones.forEach(function (d) {
+      var path = interacting ? d.guideCoarse : d.guide;
+      if (state.guides && path.length > 1) addPath(path, { rgb: shade(d.rgb, 0.7), width: 1.6, alpha: 0.9, dash: [7, 5] });
+    });
+    drones.forEach(function (d) {
       var path = interacting ? d.shortenedCoarse : d.shortened;
       if (state.shortened && path.length > 1) addPath(path, { rgb: d.rgb, width: 2.6, alpha: 0.95 });
     });
@@ -418,10 +427,12 @@
     // Round joins only where they show (bold lines); they cost raster time on long thin paths.
     ctx.lineJoin = item.style.width > 2 ? 'round' : 'bevel';
     ctx.lineCap = item.style.width > 2 ? 'round' : 'butt';
+    ctx.setLineDash(item.style.dash || []);
     ctx.beginPath();
     ctx.moveTo(p[0], p[1]);
     for (var i = 2; i < p.length; i += 2) ctx.lineTo(p[i], p[i + 1]);
     ctx.stroke();
+    ctx.setLineDash([]);
   }
 
   function drawMarker(m) {
@@ -774,7 +785,7 @@
     var v = parseFloat(ui.speed.value);
     state.speed = v > 0 ? v : 1;
   });
-  [['flown', ui.flown], ['shortened', ui.shortened], ['obstacles', ui.obstacles]].forEach(function (pair) {
+  [['flown', ui.flown], ['shortened', ui.shortened], ['guides', ui.guides], ['obstacles', ui.obstacles]].forEach(function (pair) {
     pair[1].addEventListener('change', function () {
       state[pair[0]] = pair[1].checked;
       invalidate(true);
@@ -805,8 +816,14 @@
   function plural(n, word) { return n + ' ' + word + (n === 1 ? '' : 's'); }
   ui.meta.textContent = plural(drones.length, 'drone') + ' \u00b7 ' + plural(obstacles.length, 'obstacle') + ' \u00b7 safety radius ' +
     fmt(safety, 2) + ' m \u00b7 grid ' + (+gridStep.toPrecision(3)) + ' m \u00b7 goal tolerance ' + goalTol + ' m';
+  // Guide routes start as the scene says (shown unless it hides them); without any, the toggle
+  // has nothing to show.
+  ui.guides.checked = hasGuides && scene.show_guides !== false;
+  ui.guides.disabled = !hasGuides;
+  ui.guides.title = hasGuides ? 'the route the global guide planned for each drone (guided method)' : 'no guide routes in this plan';
   state.flown = ui.flown.checked;
   state.shortened = ui.shortened.checked;
+  state.guides = ui.guides.checked;
   state.obstacles = ui.obstacles.checked;
   state.speed = parseFloat(ui.speed.value) || 1;
   setTime(0);
@@ -817,6 +834,7 @@
     duration: duration,
     background: BACKGROUND.slice(),
     time: function () { return state.t; },
+    hasGuides: hasGuides,
     setTime: function (t) { setTime(t); draw(); },
     playing: function () { return state.playing; },
     // Canvas pixel coordinates (device pixels) of a world point, or null behind the camera.

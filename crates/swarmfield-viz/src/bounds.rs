@@ -36,8 +36,8 @@ impl Bounds3 {
         }
     }
 
-    /// Everything `scene` draws: obstacles, starts, goals, samples, shortened paths and escapes,
-    /// with drone positions grown by the safety radius.
+    /// Everything `scene` draws: obstacles, starts, goals, samples, shortened paths, guide routes
+    /// and escapes, with drone positions grown by the safety radius.
     pub(crate) fn of_scene(scene: &SceneView) -> Self {
         let mut b = Self::EMPTY;
         for o in &scene.obstacles {
@@ -47,8 +47,10 @@ impl Bounds3 {
         }
         let mut drones = Self::EMPTY;
         for d in &scene.drones {
-            let points =
-                [d.start, d.goal].into_iter().chain(d.samples.iter().chain(&d.shortened).chain(&d.escapes).copied());
+            let guide = if scene.show_guides { d.guide.as_slice() } else { &[] };
+            let points = [d.start, d.goal]
+                .into_iter()
+                .chain(d.samples.iter().chain(&d.shortened).chain(guide).chain(&d.escapes).copied());
             for p in points {
                 drones.include(p);
             }

@@ -2,7 +2,8 @@
 //!
 //! The scene does not come from the planner: drones follow eased quadratic Bézier curves across
 //! a 100 m x 60 m field with three spheres, a box and a cylinder, with a small wobble on the
-//! flown path. Every second drone records one escape, and with three or more drones the last one
+//! flown path and a coarse guide route through its control point. Every second drone records one
+//! escape, and with three or more drones the last one
 //! stops short of its goal, so every drawing convention appears.
 
 use crate::model::{DroneView, ObstacleView, SceneView};
@@ -71,6 +72,8 @@ pub fn demo_scene(drones: usize, samples: usize) -> SceneView {
             d.shortened = [0.0, 0.3, 0.65, 1.0].map(|s| bezier(start, control, goal, s)).to_vec();
             reached += 1;
         }
+        // A coarse guide route through the curve's control point.
+        d.guide = vec![start, [0.5 * (start[0] + control[0]), control[1], control[2]], goal];
         if i % 2 == 1 {
             let k = samples * 2 / 5;
             d.escapes = vec![d.samples[k.min(samples - 1)]];

@@ -40,6 +40,14 @@ pub struct SceneView {
     /// [`DEFAULT_GOAL_TOLERANCE`] when absent.
     #[serde(default)]
     pub goal_tolerance: Option<f64>,
+    /// Whether the figures draw the drones' guide routes ([`DroneView::guide`]) and the replay
+    /// page starts with them shown (its toggle switches them either way); `true` when absent.
+    #[serde(default = "shown")]
+    pub show_guides: bool,
+}
+
+fn shown() -> bool {
+    true
 }
 
 impl SceneView {
@@ -74,6 +82,7 @@ impl SceneView {
             drones: Vec::new(),
             subtitle: None,
             goal_tolerance: None,
+            show_guides: true,
         }
     }
 
@@ -182,6 +191,9 @@ pub struct DroneView {
     /// Positions where an escape manoeuvre started.
     #[serde(default)]
     pub escapes: Vec<[f64; 3]>,
+    /// The route a global guide planned for the drone (empty without one), drawn dashed.
+    #[serde(default)]
+    pub guide: Vec<[f64; 3]>,
     /// Whether the drone reached its goal.
     #[serde(default)]
     pub reached: bool,
@@ -203,6 +215,7 @@ impl DroneView {
             samples: Vec::new(),
             shortened: Vec::new(),
             escapes: Vec::new(),
+            guide: Vec::new(),
             reached: false,
         }
     }
@@ -228,7 +241,8 @@ mod tests {
         let scene: SceneView = serde_json::from_str(json).unwrap();
         assert_eq!(scene.subtitle, None);
         assert_eq!(scene.goal_tolerance_or_default(), DEFAULT_GOAL_TOLERANCE);
-        assert!(scene.drones[0].samples.is_empty());
+        assert!(scene.drones[0].samples.is_empty() && scene.drones[0].guide.is_empty());
+        assert!(scene.show_guides, "guide routes are shown unless a scene says otherwise");
         assert_eq!(scene.duration_s(), 0.0);
     }
 

@@ -18,7 +18,7 @@ fn scene() -> SceneView {
 }
 
 fn panels() -> Vec<SceneView> {
-    ["classical", "modified", "escape", "full"]
+    ["classical", "modified", "escape", "full", "guided"]
         .iter()
         .map(|m| {
             let mut s = scene();
@@ -208,4 +208,22 @@ fn write_html_writes_the_rendered_page() {
     assert_eq!(std::fs::read_to_string(&path).unwrap(), render_html(&scene).unwrap());
     let err = write_html(&scene, &dir.path().join("missing/replay.html")).unwrap_err();
     assert!(matches!(err, VizError::Io { .. }));
+}
+
+#[test]
+fn guide_routes_are_drawn_dashed_with_a_key_entry_unless_hidden() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut shown = scene();
+    assert!(shown.drones.iter().all(|d| d.guide.len() >= 2), "the demo has guide routes");
+    let with = dir.path().join("with.svg");
+    plot_scene(&shown, &with, (1200, 600)).unwrap();
+    shown.show_guides = false;
+    let without = dir.path().join("without.svg");
+    plot_scene(&shown, &without, (1200, 600)).unwrap();
+    let text = |p: &Path| std::fs::read_to_string(p).unwrap();
+    assert!(text(&with).contains("guide route") && !text(&without).contains("guide route"));
+    // Each route is dashes: many short pieces more than the figure without them.
+    let (_, with_elements) = svg_stats(&with);
+    let (_, without_elements) = svg_stats(&without);
+    assert!(with_elements > without_elements + 5 * shown.drones.len(), "{with_elements} against {without_elements}");
 }

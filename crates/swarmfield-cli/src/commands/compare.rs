@@ -23,7 +23,14 @@ pub fn run(args: &CompareArgs) -> Result<u8, Failure> {
         })
         .collect();
     if let Some(path) = &args.plot {
-        let panels: Vec<_> = outcomes.iter().map(|o| viz::scene_view(&scenario, o, &o.report.method)).collect();
+        let panels: Vec<_> = outcomes
+            .iter()
+            .map(|o| {
+                let mut panel = viz::scene_view(&scenario, o, &o.report.method);
+                panel.show_guides = !args.hide_guides;
+                panel
+            })
+            .collect();
         swarmfield_viz::plot_compare(&panels, path, viz::COMPARE_SIZE)
             .map_err(|e| Failure::output(anyhow::Error::new(e)))?;
     }

@@ -89,7 +89,9 @@ pub fn check_image_name(flag: &str, path: &std::path::Path) -> Result<(), Failur
 }
 
 /// Writes the figures and the replay page that were asked for.
-pub fn write_figures(scene: &swarmfield_viz::SceneView, figures: &FigureArgs) -> Result<(), Failure> {
+pub fn write_figures(mut scene: swarmfield_viz::SceneView, figures: &FigureArgs) -> Result<(), Failure> {
+    scene.show_guides &= !figures.hide_guides;
+    let scene = &scene;
     let fail = |e: swarmfield_viz::VizError| Failure::output(anyhow::Error::new(e));
     if let Some(path) = &figures.plot {
         swarmfield_viz::plot_scene(scene, path, viz::SCENE_SIZE).map_err(fail)?;

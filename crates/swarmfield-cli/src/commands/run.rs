@@ -42,7 +42,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         }
     }
     let title = format!("{} - {}", scenario.name, scenario.params.method);
-    write_figures(&viz::scene_view(&scenario, &outcome, &title), &args.figures)?;
+    write_figures(viz::scene_view(&scenario, &outcome, &title), &args.figures)?;
     let report = &outcome.report;
     if !report.stopped_drones.is_empty() {
         eprintln!("stopped: {}: {}", report.termination, report.stopped_drones.join(", "));

@@ -15,6 +15,6 @@ pub fn run(args: &ViewArgs) -> Result<u8, Failure> {
     }
     check_figures(f, args.force)?;
     let scene = viz::scene_from_result_dir(&args.result_dir).map_err(Failure::input)?;
-    write_figures(&scene, f)?;
+    write_figures(scene, f)?;
     Ok(exit::SUCCESS)
 }

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use plotters::prelude::*;
 
 use super::figure::{Figure, TitleBlock};
-use super::legend::{Legend, standard_entries};
+use super::legend::{Legend, Marks, standard_entries};
 use super::paint::{Area, polyline};
 use super::perspective::PerspectivePanel;
 use super::style::{GRID, Typography, drone_color};
@@ -45,10 +45,7 @@ impl Figure for CompareFigure<'_> {
         }
         let entries: Vec<(String, RGBColor)> =
             ids.iter().enumerate().map(|(i, id)| (id.clone(), drone_color(i))).collect();
-        let drones = self.panels.iter().flat_map(|p| &p.drones);
-        let has_short = drones.clone().any(|d| d.shortened.len() >= 2);
-        let has_escape = drones.clone().any(|d| !d.escapes.is_empty());
-        let (drone_entries, key) = standard_entries(&entries, has_short, has_escape);
+        let (drone_entries, key) = standard_entries(&entries, Marks::of(self.panels));
         let legend = Legend::new(typo);
         let legend_h = legend.height(root, &drone_entries, &key, wf - 2.0 * body)?;
         let grid_h = (hf - legend_h).max(10.0);

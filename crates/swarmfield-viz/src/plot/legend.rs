@@ -6,9 +6,12 @@
 
 use plotters::prelude::*;
 
-use super::paint::{Anchor, Area, Px, escape_marker, goal_marker, polyline, start_marker, text, text_width};
-use super::style::{ESCAPE, MUTED, TEXT, Typography, with_alpha};
+use super::paint::{
+    Anchor, Area, Px, dashed_polyline, escape_marker, goal_marker, polyline, start_marker, text, text_width,
+};
+use super::style::{ESCAPE, MUTED, TEXT, Typography, guide_color, with_alpha};
 use crate::error::VizError;
+use crate::model::SceneView;
 
 /// Most rows a legend strip may take.
 pub(crate) const MAX_ROWS: usize = 3;
@@ -20,6 +23,8 @@ pub(crate) enum Swatch {
     Bold(RGBColor),
     /// A thin, translucent line (flown paths).
     Thin(RGBColor),
+    /// A dashed line (guide routes).
+    Dashed(RGBColor),
     /// A start ring.
     Start,
     /// A goal cross.
@@ -43,21 +48,46 @@ impl Entry {
     }
 }
 
-/// The standard key: drones by colour, then flown/shortened paths and markers.
-pub(crate) fn standard_entries(
-    drones: &[(String, RGBColor)],
-    shortened: bool,
-    escapes: bool,
-) -> (Vec<Entry>, Vec<Entry>) {
+/// What the marks of a figure include, for its key.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Marks {
+    /// Some shortened path.
+    pub(crate) shortened: bool,
+    /// Some escape.
+    pub(crate) escapes: bool,
+    /// Some guide route, drawn.
+    pub(crate) guides: bool,
+}
+
+impl Marks {
+    /// The marks `scenes` draw.
+    pub(crate) fn of<'a>(scenes: impl IntoIterator<Item = &'a SceneView>) -> Self {
+        let mut m = Self::default();
+        for s in scenes {
+            for d in &s.drones {
+                m.shortened |= d.shortened.len() >= 2;
+                m.escapes |= !d.escapes.is_empty();
+                m.guides |= s.show_guides && d.guide.len() >= 2;
+            }
+        }
+        m
+    }
+}
+
+/// The standard key: drones by colour, then flown/shortened paths, guide routes and markers.
+pub(crate) fn standard_entries(drones: &[(String, RGBColor)], marks: Marks) -> (Vec<Entry>, Vec<Entry>) {
     let drone_entries = drones.iter().map(|(id, c)| Entry::new(Swatch::Bold(*c), id.clone())).collect();
     let grey = RGBColor(110, 118, 130);
     let mut key = vec![Entry::new(Swatch::Thin(grey), "flown")];
-    if shortened {
+    if marks.shortened {
         key.push(Entry::new(Swatch::Bold(grey), "shortened"));
+    }
+    if marks.guides {
+        key.push(Entry::new(Swatch::Dashed(grey), "guide route"));
     }
     key.push(Entry::new(Swatch::Start, "start"));
     key.push(Entry::new(Swatch::Goal, "goal"));
-    if escapes {
+    if marks.escapes {
         key.push(Entry::new(Swatch::Escape, "escape"));
     }
     (drone_entries, key)
@@ -163,6 +193,11 @@ impl Legend {
             Swatch::Bold(c) => polyline(area, &[(x, y), (x + sw, y)], c.stroke_width(self.typo.line(3.2)))?,
             Swatch::Thin(c) => {
                 polyline(area, &[(x, y), (x + sw, y)], with_alpha(c, 0.8).stroke_width(self.typo.line(1.5)))?
+            }
+            Swatch::Dashed(c) => {
+                let (dash, gap) = self.typo.dash();
+                let style = guide_color(c).stroke_width(self.typo.line(1.8));
+                dashed_polyline(area, &[(x, y), (x + sw, y)], style, dash * 0.6, gap * 0.6)?;
             }
             Swatch::Start => start_marker(area, mid, m, MUTED)?,
             Swatch::Goal => goal_marker(area, mid, m, MUTED)?,

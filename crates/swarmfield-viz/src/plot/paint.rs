@@ -84,6 +84,55 @@ pub(crate) fn polyline<DB: DrawingBackend>(area: &Area<DB>, points: &[Px], style
     Ok(())
 }
 
+/// An open polyline drawn as dashes of `dash` px with gaps of `gap` px between them, the pattern
+/// running on across vertices; points that cannot be drawn split it.
+pub(crate) fn dashed_polyline<DB: DrawingBackend>(
+    area: &Area<DB>,
+    points: &[Px],
+    style: ShapeStyle,
+    dash: f64,
+    gap: f64,
+) -> Result<(), VizError> {
+    let (dash, gap) = (dash.max(1.0), gap.max(1.0));
+    for run in points.split(|p| !drawable(*p)) {
+        // Distance into the current period of dash and gap.
+        let mut phase = 0.0;
+        let mut current: Vec<Px> = Vec::new();
+        for w in run.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let len = (b.0 - a.0).hypot(b.1 - a.1);
+            let mut at = 0.0;
+            while at < len {
+                let on = phase < dash;
+                let left = if on { dash - phase } else { dash + gap - phase };
+                let step = left.min(len - at);
+                let p = |t: f64| (a.0 + (b.0 - a.0) * t / len, a.1 + (b.1 - a.1) * t / len);
+                if on {
+                    if current.is_empty() {
+                        current.push(p(at));
+                    }
+                    current.push(p(at + step));
+                }
+                at += step;
+                phase += step;
+                if phase >= dash + gap {
+                    phase -= dash + gap;
+                }
+                if phase >= dash && current.len() >= 2 {
+                    polyline(area, &std::mem::take(&mut current), style)?;
+                }
+                if phase >= dash {
+                    current.clear();
+                }
+            }
+        }
+        if current.len() >= 2 {
+            polyline(area, &current, style)?;
+        }
+    }
+    Ok(())
+}
+
 /// Start marker: a white-filled ring in the drone's colour.
 pub(crate) fn start_marker<DB: DrawingBackend>(
     area: &Area<DB>,

@@ -10,9 +10,9 @@ use plotters::prelude::*;
 
 use super::axes3d::{BackPanes, draw_axes};
 use super::camera::{Camera, Projected, Projector};
-use super::paint::{Area, Px, escape_marker, goal_marker, polyline, start_marker};
+use super::paint::{Area, Px, dashed_polyline, escape_marker, goal_marker, polyline, start_marker};
 use super::solids::draw_obstacle;
-use super::style::{ESCAPE, Typography, shade, with_alpha};
+use super::style::{ESCAPE, Typography, guide_color, shade, with_alpha};
 use crate::bounds::Bounds3;
 use crate::decimate::{MAX_PLOT_VERTICES, decimate};
 use crate::error::VizError;
@@ -36,8 +36,16 @@ pub(crate) struct PerspectivePanel<'a> {
     pub(crate) typo: Typography,
 }
 
+/// How a polyline is stroked.
+#[derive(Clone, Copy)]
+struct Stroke {
+    style: ShapeStyle,
+    /// `Some((dash, gap))` in px for a dashed line.
+    dashes: Option<(f64, f64)>,
+}
+
 /// Polylines collected per depth layer before drawing.
-type Layers = Vec<Vec<(Vec<Px>, ShapeStyle)>>;
+type Layers = Vec<Vec<(Vec<Px>, Stroke)>>;
 
 impl PerspectivePanel<'_> {
     fn color(&self, i: usize) -> RGBColor {
@@ -84,17 +92,28 @@ impl PerspectivePanel<'_> {
         let mut layers: Layers = vec![Vec::new(); obstacles.len() + 1];
         let thin = self.typo.line(1.5);
         let bold = self.typo.line(3.2);
+        let solid = |style| Stroke { style, dashes: None };
         for (i, d) in self.scene.drones.iter().enumerate() {
-            let style = with_alpha(self.color(i), 0.8).stroke_width(thin);
+            let style = solid(with_alpha(self.color(i), 0.8).stroke_width(thin));
             add_layered(&mut layers, &depths, proj, &decimate(&d.samples, MAX_PLOT_VERTICES), style);
         }
+        if self.scene.show_guides {
+            let dashes = Some(self.typo.dash());
+            for (i, d) in self.scene.drones.iter().enumerate() {
+                let style = Stroke { style: guide_color(self.color(i)).stroke_width(self.typo.line(1.8)), dashes };
+                add_layered(&mut layers, &depths, proj, &decimate(&d.guide, MAX_PLOT_VERTICES), style);
+            }
+        }
         for (i, d) in self.scene.drones.iter().enumerate() {
-            let style = self.color(i).stroke_width(bold);
+            let style = solid(self.color(i).stroke_width(bold));
             add_layered(&mut layers, &depths, proj, &decimate(&d.shortened, MAX_PLOT_VERTICES), style);
         }
         for (k, layer) in layers.iter().enumerate() {
-            for (pts, style) in layer {
-                polyline(area, pts, *style)?;
+            for (pts, stroke) in layer {
+                match stroke.dashes {
+                    None => polyline(area, pts, stroke.style)?,
+                    Some((dash, gap)) => dashed_polyline(area, pts, stroke.style, dash, gap)?,
+                }
             }
             if let Some((_, o)) = obstacles.get(k) {
                 draw_obstacle(area, proj, o)?;
@@ -124,7 +143,7 @@ impl PerspectivePanel<'_> {
 }
 
 /// Splits the projected `path` into runs of segments that share a depth layer.
-fn add_layered(layers: &mut Layers, depths: &[f64], proj: &Projector, path: &[[f64; 3]], style: ShapeStyle) {
+fn add_layered(layers: &mut Layers, depths: &[f64], proj: &Projector, path: &[[f64; 3]], style: Stroke) {
     let projected: Vec<Option<Projected>> = path.iter().map(|p| proj.project(*p)).collect();
     let mut run: Vec<Px> = Vec::new();
     let mut run_layer = 0;
@@ -164,7 +183,7 @@ mod tests {
         let mut layers: Layers = vec![Vec::new(); 2];
         // A path running from the far side (y = 10) to the near side (y = 0) of the box.
         let path: Vec<[f64; 3]> = (0..=10).map(|k| [5.0, 10.0 - k as f64, 5.0]).collect();
-        add_layered(&mut layers, &[center], &proj, &path, BLACK.stroke_width(1));
+        add_layered(&mut layers, &[center], &proj, &path, Stroke { style: BLACK.stroke_width(1), dashes: None });
         assert_eq!(layers[0].len(), 1, "far part drawn before the obstacle");
         assert_eq!(layers[1].len(), 1, "near part drawn after it");
         let total: usize = layers.iter().flatten().map(|(p, _)| p.len()).sum();

@@ -3,7 +3,7 @@
 use plotters::prelude::*;
 
 use super::figure::{Figure, TitleBlock, caption};
-use super::legend::{Legend, standard_entries};
+use super::legend::{Legend, Marks, standard_entries};
 use super::paint::{Area, polyline};
 use super::perspective::PerspectivePanel;
 use super::style::{GRID, Typography, drone_color};
@@ -34,9 +34,7 @@ impl Figure for SceneFigure<'_> {
         let colors: Vec<RGBColor> = (0..scene.drones.len()).map(drone_color).collect();
         let ids: Vec<(String, RGBColor)> =
             scene.drones.iter().map(|d| d.id.clone()).zip(colors.iter().copied()).collect();
-        let has_short = scene.drones.iter().any(|d| d.shortened.len() >= 2);
-        let has_escape = scene.drones.iter().any(|d| !d.escapes.is_empty());
-        let (drone_entries, key) = standard_entries(&ids, has_short, has_escape);
+        let (drone_entries, key) = standard_entries(&ids, Marks::of([scene]));
         let legend = Legend::new(typo);
         let legend_h = legend.height(root, &drone_entries, &key, wf - 2.0 * body)?;
         let bottom = (hf - legend_h).max(top + 10.0);

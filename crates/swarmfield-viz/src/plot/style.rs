@@ -21,6 +21,12 @@ pub(crate) const OBSTACLE: RGBColor = RGBColor(139, 150, 168);
 /// Escape markers.
 pub(crate) const ESCAPE: RGBColor = RGBColor(214, 39, 40);
 
+/// The guide route of a drone in colour `c`: its colour darkened, dashed (see
+/// [`Typography::dash`]).
+pub(crate) fn guide_color(c: RGBColor) -> RGBColor {
+    shade(c, 0.6)
+}
+
 /// Type sizes in pixels, scaled with the figure.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Typography {
@@ -43,6 +49,11 @@ impl Typography {
     /// Tick labels.
     pub(crate) fn tick(&self) -> f64 {
         self.body * 0.82
+    }
+
+    /// The dash and gap lengths of a guide route (px).
+    pub(crate) fn dash(&self) -> (f64, f64) {
+        (self.body * 0.8, self.body * 0.5)
     }
 
     /// A line width that grows gently with the type size (px).

@@ -6,8 +6,10 @@
 
 use plotters::prelude::*;
 
-use super::paint::{Area, Px, escape_marker, font, goal_marker, polygon, polyline, shaded_disc, start_marker};
-use super::style::{AXIS, ESCAPE, GRID, MUTED, OBSTACLE, TEXT, Typography, shade, with_alpha};
+use super::paint::{
+    Area, Px, dashed_polyline, escape_marker, font, goal_marker, polygon, polyline, shaded_disc, start_marker,
+};
+use super::style::{AXIS, ESCAPE, GRID, MUTED, OBSTACLE, TEXT, Typography, guide_color, shade, with_alpha};
 use super::ticks::format_trimmed;
 use crate::bounds::{Bounds3, top_z};
 use crate::decimate::{MAX_PLOT_VERTICES, decimate};
@@ -138,6 +140,14 @@ impl TopPanel<'_> {
         for (i, d) in self.scene.drones.iter().enumerate() {
             let pts: Vec<Px> = decimate(&d.samples, MAX_PLOT_VERTICES).into_iter().map(to_px).collect();
             polyline(area, &pts, with_alpha(self.color(i), 0.8).stroke_width(thin))?;
+        }
+        if self.scene.show_guides {
+            let (dash, gap) = self.typo.dash();
+            for (i, d) in self.scene.drones.iter().enumerate() {
+                let pts: Vec<Px> = decimate(&d.guide, MAX_PLOT_VERTICES).into_iter().map(to_px).collect();
+                let style = guide_color(self.color(i)).stroke_width(self.typo.line(1.8));
+                dashed_polyline(area, &pts, style, dash, gap)?;
+            }
         }
         for (i, d) in self.scene.drones.iter().enumerate() {
             let pts: Vec<Px> = decimate(&d.shortened, MAX_PLOT_VERTICES).into_iter().map(to_px).collect();
