@@ -374,11 +374,13 @@ pub struct Traversal<'a> {
     left: usize,
 }
 
-/// One cell of a traversal: its index and the segment's entry and exit points in it.
+/// One cell of a traversal: its index and centre, and the segment's entry and exit points in it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Crossing {
     /// The cell.
     pub cell: usize,
+    /// Its centre.
+    pub center: Vec3,
     /// Where the segment enters it.
     pub enter: Vec3,
     /// Where it leaves it.
@@ -401,7 +403,12 @@ impl Iterator for Traversal<'_> {
         };
         let last = at == self.end || self.left <= 1;
         let t_out = if last { 1.0 } else { self.t_max[k].clamp(self.t_in, 1.0) };
-        let crossing = Crossing { cell, enter: self.a + self.d * self.t_in, leave: self.a + self.d * t_out };
+        let crossing = Crossing {
+            cell,
+            center: g.center_of(at),
+            enter: self.a + self.d * self.t_in,
+            leave: self.a + self.d * t_out,
+        };
         self.left = self.left.saturating_sub(1);
         self.at = None;
         if !last {

@@ -18,12 +18,13 @@
 //! so on from there: a pulled segment never promises less than the path it replaces.
 //!
 //! **Tightening.** The pulled route turns at cell centres, up to a cell away from the obstacle it
-//! turns round; each corner is then moved toward the segment between its neighbours as far as
-//! both of its segments stay in sight, and dropped where they see each other. Pulling again on
-//! the route resampled every two cell edges slides the corners along the obstacles; after three
-//! rounds the route is within a few percent of the shortest one (measured in the oracle tests).
-//! Every round only replaces pieces of the route by straight segments in sight, so the length
-//! never grows and every point keeps what the cell path promised.
+//! turns round, or past it along the last segment in sight; each corner slides back along its
+//! incoming segment and forward along its outgoing one as far as the other stays in sight, then
+//! moves toward the segment between its neighbours, and is dropped where they see each other.
+//! Each move only replaces pieces of the route by straight segments in sight, so the length never
+//! grows and every point keeps what the cell path promised. The route is then within 1.4% of the
+//! shortest one on the oracle worlds (docs/ALGORITHM.md section 12; a second round of pulling
+//! and tightening on the route resampled changes none of them).
 
 use super::grid::{Coord, Occupancy, OccupancyGrid};
 use super::sight::Sight;
@@ -113,8 +114,8 @@ pub(crate) fn cell_path(grid: &OccupancyGrid, from: usize, to: usize, covered: &
 }
 
 /// The route through the cell path `cells` from `from` (in the first cell) to `to` (in the
-/// last): string pulling, tightening, then again on the route resampled every two cell edges (see the
-/// module docs). Returns the route's points and, per segment, the class its points keep.
+/// last): string pulling, then tightening (see the module docs). Returns the route's points and,
+/// per segment, the class its points keep.
 pub(crate) fn smooth(sight: &Sight<'_>, from: Vec3, to: Vec3, cells: &[usize]) -> (Vec<Vec3>, Vec<Occupancy>) {
     let n = cells.len();
     let mut points: Vec<Vec3> = cells.iter().map(|&c| sight.grid.center(c)).collect();
@@ -123,33 +124,10 @@ pub(crate) fn smooth(sight: &Sight<'_>, from: Vec3, to: Vec3, cells: &[usize]) -
     // A step promises the class of its cells, but the drone's and the goal's own (given as
     // they are).
     let class = |k: usize| if k == 0 || k == n - 1 { Occupancy::Buffered } else { sight.class(cells[k]) };
-    let mut needs: Vec<Occupancy> = (1..n).map(|k| class(k - 1).min(class(k))).collect();
-    for round in 0..SMOOTHING_ROUNDS {
-        if round > 0 {
-            (points, needs) = resample(&points, &needs, 2.0 * sight.grid.cell_size());
-        }
-        (points, needs) = pull(sight, &points, &needs);
-        tighten(sight, &mut points, &mut needs);
-    }
+    let needs: Vec<Occupancy> = (1..n).map(|k| class(k - 1).min(class(k))).collect();
+    let (mut points, mut needs) = pull(sight, &points, &needs);
+    tighten(sight, &mut points, &mut needs);
     (points, needs)
-}
-
-/// Rounds of pulling and tightening in [`smooth`].
-const SMOOTHING_ROUNDS: usize = 3;
-
-/// The polyline with every segment cut into pieces no longer than `spacing`, each keeping its
-/// segment's class.
-fn resample(points: &[Vec3], needs: &[Occupancy], spacing: f64) -> (Vec<Vec3>, Vec<Occupancy>) {
-    let mut out = vec![points[0]];
-    let mut out_needs = Vec::new();
-    for (k, w) in points.windows(2).enumerate() {
-        let pieces = (w[0].distance(w[1]) / spacing).ceil().clamp(1.0, 1e6) as usize;
-        for j in 1..=pieces {
-            out.push(if j == pieces { w[1] } else { w[0].lerp(w[1], j as f64 / pieces as f64) });
-            out_needs.push(needs[k]);
-        }
-    }
-    (out, out_needs)
 }
 
 /// String pulling of a polyline whose segment `k` keeps class `needs[k]`: from each anchor, a

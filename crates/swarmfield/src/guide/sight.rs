@@ -56,7 +56,12 @@ impl Sight<'_> {
     /// obstacle covers it.
     pub(crate) fn class(&self, index: usize) -> Occupancy {
         let own = self.grid.occupancy(index);
-        if self.covered.contains(&index) { own.min(Occupancy::Narrow) } else { own }
+        if self.is_covered(index) { own.min(Occupancy::Narrow) } else { own }
+    }
+
+    /// Whether a moving obstacle covers cell `index` (never outside a replan).
+    fn is_covered(&self, index: usize) -> bool {
+        !self.covered.is_empty() && self.covered.contains(&index)
     }
 
     /// Whether every point of the segment `a`-`b` meets `need`, leaving out the cell of `a` when
@@ -69,10 +74,10 @@ impl Sight<'_> {
                 return true;
             }
             let Some(required) = required else { return self.class(x.cell) != Occupancy::Solid };
-            if self.covered.contains(&x.cell) {
+            if self.is_covered(x.cell) {
                 return false;
             }
-            let c = self.grid.center(x.cell);
+            let c = x.center;
             let reach = x.enter.distance(c).max(x.leave.distance(c));
             let k = self.grid.clearance(x.cell);
             k - reach >= required || self.exact(x.enter, x.leave, c, reach, required)

@@ -140,3 +140,28 @@ fn one_and_two_threads_are_bit_identical() {
     assert_eq!(serde_json::to_string(&one.report).unwrap(), serde_json::to_string(&two.report).unwrap());
     assert_eq!(one.escapes, two.escapes);
 }
+
+/// Issue 13: the guide plans every route in parallel and replans inside the parallel step; the
+/// run is the same on one thread and on two, and through the index or all pairs.
+#[cfg(feature = "parallel")]
+#[test]
+fn guided_runs_are_bit_identical_on_any_thread_count_and_either_search() {
+    let mut scenario = walled_crossing_scene(300, 40, 5, Method::Guided);
+    scenario.params.max_steps = 150;
+    assert!(scenario.drones.len() >= crate::planner::PARALLEL_MIN_DRONES, "must take the parallel path");
+    let on = |threads: usize, index| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| run(&scenario, index))
+    };
+    let (one, one_pos, _) = on(1, IndexKind::Grid);
+    let (two, two_pos, _) = on(2, IndexKind::Grid);
+    let (all, all_pos, _) = on(2, IndexKind::None);
+    let bits = |p: &[Vec3]| p.iter().map(|v| v.to_array().map(f64::to_bits)).collect::<Vec<_>>();
+    assert_eq!(bits(&one_pos), bits(&two_pos));
+    assert_eq!(bits(&one_pos), bits(&all_pos));
+    let json = |o: &PlanOutcome| serde_json::to_string(&o.report).unwrap();
+    assert_eq!(json(&one), json(&two));
+    assert_eq!(json(&one), json(&all));
+    assert_eq!(one.guides, two.guides);
+    assert!(one.report.drones.iter().all(|d| d.guide_length.is_some()), "every drone has a route");
+}
