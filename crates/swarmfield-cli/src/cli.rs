@@ -219,7 +219,7 @@ pub struct GenOptionArgs {
     /// Number of drones.
     #[arg(long)]
     pub drones: Option<usize>,
-    /// Number of obstacles (trap, swap, corridor: extra random spheres).
+    /// Number of obstacles (trap, swap, corridor, window, cup: extra random spheres).
     #[arg(long)]
     pub obstacles: Option<usize>,
     /// Volume size L in world units (flight length, cube side or circle diameter).
@@ -239,7 +239,7 @@ pub struct GenOptionArgs {
 /// `swarmfield gen`.
 #[derive(Debug, Args)]
 pub struct GenArgs {
-    /// Family: paper, gnron, trap, forest, swap or corridor.
+    /// Family: paper, gnron, trap, forest, swap, corridor, window or cup.
     pub family: String,
     /// Seed of the scene (and of the scenario's escape directions).
     #[arg(long, default_value_t = 0)]
@@ -258,7 +258,7 @@ pub struct GenArgs {
 /// `swarmfield sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// A family name (paper, gnron, trap, forest, swap, corridor) or a folder of scenario files.
+    /// A family name (paper, gnron, trap, forest, swap, corridor, window, cup) or a folder of scenario files.
     pub source: String,
     /// Half-open seed range A..B of a family sweep (0..30 is 30 seeds).
     #[arg(long)]

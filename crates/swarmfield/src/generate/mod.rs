@@ -136,7 +136,7 @@ impl std::fmt::Display for Family {
 pub struct GenOptions {
     /// Number of drones.
     pub drones: Option<usize>,
-    /// Number of obstacles (for `trap`, `swap` and `corridor`: extra random spheres).
+    /// Number of obstacles (for `trap`, `swap`, `corridor`, `window` and `cup`: extra random spheres).
     pub obstacles: Option<usize>,
     /// Volume size L (world units): flight length, cube side or circle diameter.
     pub size: Option<Real>,

@@ -30,7 +30,7 @@ pub const MIN_INFLUENCE_DISTANCE: Real = 1e-6;
 /// and velocity) in memory; more than this (about 2.4 GB) is refused before planning by
 /// [`check_record_budget`].
 pub const MAX_RECORDED_SAMPLES: u64 = 50_000_000;
-/// At most this many cells in the guide's grid (`guide_max_cells`; 5 bytes each).
+/// At most this many cells in the guide's grid (`guide_max_cells`; 8 bytes each).
 pub const MAX_GUIDE_CELLS: u64 = 50_000_000;
 
 /// Refuses a plan whose recorded trajectory would exceed [`MAX_RECORDED_SAMPLES`] when every
