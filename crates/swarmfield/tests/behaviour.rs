@@ -1,6 +1,7 @@
-//! Behaviour of the four methods on the bundled scenarios and on random scenes: the paper's
+//! Behaviour of the methods on the bundled scenarios and on random scenes: the paper's
 //! four stages, determinism, and that the escape never loses a drone that `modified` brings home.
 
+use swarmfield::math::Vec3;
 use swarmfield::scenario::{DroneFile, ObstacleFile, PlannerFile, ScenarioFile};
 use swarmfield::{Method, RunReport, Scenario, SimOptions, Simulation};
 
@@ -264,4 +265,48 @@ fn escape_does_not_fire_on_slow_drones_flying_freely() {
     assert!(modified.success && escape.success, "{escape:?}");
     assert_eq!(escape.escapes, 0);
     assert_eq!(escape.steps, modified.steps);
+}
+
+/// Issue 13: a moving obstacle that sits on a drone's route makes it replan round the obstacle
+/// (the obstacles are avoided locally as under every method); without them there is nothing to
+/// replan for, and every route is the one planned before the flight.
+#[test]
+fn guided_replans_where_moving_obstacles_cross_the_routes() {
+    let s = bundled("moving");
+    assert!(s.obstacles.iter().any(|o| o.motion.is_some()));
+    let guided = run(&s, Method::Guided);
+    assert!(guided.success && guided.collisions == 0, "{guided:?}");
+    let replans: u32 = guided.drones.iter().map(|d| d.guide_replans).sum();
+    assert!(replans > 0, "the moving obstacles cross the routes");
+    let mut still = s.clone();
+    still.obstacles.retain(|o| o.motion.is_none());
+    let report = run(&still, Method::Guided);
+    assert!(report.success);
+    assert_eq!(report.drones.iter().map(|d| d.guide_replans).sum::<u32>(), 0, "{report:?}");
+}
+
+/// Issue 13: the guide gets through a gap that the paper's field does not find. A wall of boxes
+/// across the world from fence to fence and floor to ceiling, with one hole off the line of sight.
+#[test]
+fn guided_finds_the_hole_full_hovers_in_front_of_the_wall() {
+    let mut text = String::from("[world]\nfloor = 0.0\nbounds = { min = [-2.0, -8.0, 0.0], max = [22.0, 8.0, 8.0] }\n");
+    // The hole: y in [4, 6.5], z in [3, 5.5]; the wall at x = 10 around it.
+    for (y0, y1, z0, z1) in [(-9.0, 4.0, -1.0, 9.0), (6.5, 9.0, -1.0, 9.0), (4.0, 6.5, -1.0, 3.0), (4.0, 6.5, 5.5, 9.0)]
+    {
+        let (cy, cz, sy, sz) = (0.5 * (y0 + y1), 0.5 * (z0 + z1), y1 - y0, z1 - z0);
+        text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
+    }
+    text += "[[drones]]\nstart = [0.0, -3.0, 2.0]\ngoal = [20.0, -2.0, 3.0]\n";
+    let s = Scenario::from_str_as(&text, swarmfield::scenario::Format::Toml, "wall.toml").unwrap();
+    assert_eq!(s.params.method, Method::Guided, "a scenario naming no method is guided");
+    let mut short = s.clone();
+    short.params.max_steps = 4000;
+    let (full, guided) = (run(&short, Method::Full), run(&short, Method::Guided));
+    assert!(!full.success && full.collisions == 0, "{full:?}");
+    assert!(guided.success && guided.collisions == 0, "{guided:?}");
+    let route = guided.drones[0].guide_length.unwrap();
+    // Through the hole: up to y = 4.5 and z = 3.5 at x = 10, then down to the goal.
+    let via = Vec3::new(10.0, 4.6, 3.6);
+    let (start, goal) = (s.drones[0].start, s.drones[0].goal);
+    assert!(route >= start.distance(goal) && route <= 1.05 * (start.distance(via) + via.distance(goal)), "{route}");
 }

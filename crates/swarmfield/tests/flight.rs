@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use swarmfield::math::Vec3;
 use swarmfield::scenario::Format;
 use swarmfield::timing::{PathSource, separation::min_separation};
-use swarmfield::{Planner, Scenario, SimOptions, Simulation, plan};
+use swarmfield::{Method, Planner, Scenario, SimOptions, Simulation, plan};
 
 fn scenario(name: &str) -> Scenario {
     Scenario::from_path(format!("{}/../../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap()
@@ -37,10 +37,21 @@ fn online_loop(mut planner: Planner, s: &Scenario) -> Vec<(Vec<Vec3>, Vec<Vec3>)
 
 #[test]
 fn online_api_loop_is_bit_identical_to_batch_run() {
-    for name in ["swap", "trap", "gnron"] {
-        let s = scenario(name);
+    // Each scene under its own method (full) and under the guide, whose first command plans the
+    // routes from the positions it is given, as the simulation does before its first step.
+    let runs = ["swap", "trap", "gnron"].into_iter().flat_map(|name| [(name, None), (name, Some(Method::Guided))]);
+    for (name, method) in runs {
+        let mut s = scenario(name);
+        if let Some(m) = method {
+            s.params.method = m;
+        }
         let batch = Simulation::new(&s, SimOptions::default()).run();
-        assert!(batch.report.escapes > 0 || name == "gnron", "{name}: the test should cover escapes");
+        if method.is_none() {
+            assert!(batch.report.escapes > 0 || name == "gnron", "{name}: the test should cover escapes");
+        } else {
+            let replans: u32 = batch.report.drones.iter().map(|d| d.guide_replans).sum();
+            assert!(replans > 0 || name != "swap", "{name}: the guided swap should cover replans");
+        }
         let goals = s.drones.iter().map(|d| d.goal).collect();
         for planner in
             [Planner::new(&s), Planner::from_parts(goals, s.obstacles_and_surfaces(), s.params, s.seed).unwrap()]

@@ -4,7 +4,8 @@
 //! The drone's place is the arc length `s` of the nearest route point within `[s - L, s + 2L]`
 //! of its last place (a window, so a route that folds back on itself is followed in order). The
 //! sub-goal is `route(s + a)` for the first `a` of `L, L/2, L/4, L/8` whose segment from the
-//! drone keeps clear of every static obstacle (the caller's `visible`), else `route(s)`.
+//! drone keeps clear of every static obstacle (the caller's `visible`); when none does,
+//! `route(s + L)` all the same, and a replan is due.
 //!
 //! The route is planned again from the drone's position when its goal changes (a formation that
 //! has settled), when the stall detector fired ([`Follower::request_replan`]), when the drone is
@@ -183,10 +184,76 @@ impl Follower {
             }
             ahead *= 0.5;
         }
-        let here = route.point_at(s);
-        if !visible(p, here) {
-            self.replan_wanted = true;
+        // Nothing in sight (the drone is pressed against an obstacle, or pushed off its route):
+        // the point a lookahead ahead all the same, which keeps the drone pulled along the route
+        // (the field and the filter keep it clear), and a replan.
+        self.replan_wanted = true;
+        Some(route.point_at(s + l))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::PlannerParams;
+
+    fn context<'a>(guide: &'a Guide, step: usize) -> FollowContext<'a> {
+        FollowContext {
+            guide,
+            lookahead: 2.0,
+            horizon: 5.0,
+            step,
+            cooldown: 40,
+            moving: &[],
+            safety_radius: 0.5,
+            goals_settled: true,
         }
-        Some(here)
+    }
+
+    #[test]
+    fn the_sub_goal_runs_ahead_on_the_route_and_comes_back_when_out_of_sight() {
+        let (from, goal) = (Vec3::ZERO, Vec3::X * 10.0);
+        let guide = Guide::new(&[], &[from, goal], &PlannerParams::default());
+        let mut f = Follower::default();
+        f.plan(&guide, from, goal, &[]);
+        let at = Vec3::new(3.0, 0.4, 0.0);
+        assert_eq!(f.sub_goal(at, goal, &context(&guide, 1), |_, _| true), Vec3::X * 5.0);
+        // Only nearer points in sight: the first of L/2, L/4, L/8 that is.
+        let near = |_: Vec3, b: Vec3| b.x <= 4.0;
+        assert_eq!(f.sub_goal(at, goal, &context(&guide, 2), near), Vec3::X * 4.0);
+        // Nothing in sight: a lookahead ahead all the same, and a replan from the drone.
+        let blind = f.sub_goal(at, goal, &context(&guide, 3), |_, _| false);
+        assert_eq!(f.replans(), 1);
+        assert!(blind.distance(at + (goal - at).normalize() * 2.0) < 1e-9, "{blind}");
+        // Near the end it is the goal itself.
+        let mut fresh = Follower::default();
+        fresh.plan(&guide, Vec3::X * 8.5, goal, &[]);
+        assert_eq!(fresh.sub_goal(Vec3::X * 9.0, goal, &context(&guide, 4), |_, _| true), goal);
+        // While a formation's goals move, the goal itself, and no plan.
+        let moving = FollowContext { goals_settled: false, ..context(&guide, 5) };
+        assert_eq!(f.sub_goal(at, Vec3::Y * 7.0, &moving, |_, _| true), Vec3::Y * 7.0);
+        assert_eq!(f.replans(), 1);
+    }
+
+    #[test]
+    fn a_stall_replans_from_where_the_drone_is_at_most_once_per_cooldown() {
+        let (from, goal) = (Vec3::ZERO, Vec3::X * 10.0);
+        let guide = Guide::new(&[], &[from, goal], &PlannerParams::default());
+        let mut f = Follower::default();
+        f.plan(&guide, from, goal, &[]);
+        let drone = Vec3::new(2.0, 1.5, 0.0);
+        f.request_replan();
+        let _ = f.sub_goal(drone, goal, &context(&guide, 3), |_, _| true);
+        assert_eq!(f.replans(), 1);
+        assert_eq!(f.route().map(|r| r.points()[0]), Some(drone), "the new route starts at the drone");
+        assert_eq!(f.first_route().map(Route::length), Some(10.0), "the report keeps the first route");
+        f.request_replan();
+        let _ = f.sub_goal(drone, goal, &context(&guide, 10), |_, _| true);
+        assert_eq!(f.replans(), 1, "within the cooldown");
+        let _ = f.sub_goal(drone, goal, &context(&guide, 43), |_, _| true);
+        assert_eq!(f.replans(), 2, "once it has passed");
+        // A new goal is planned at once.
+        let _ = f.sub_goal(drone, Vec3::Y * 6.0, &context(&guide, 44), |_, _| true);
+        assert_eq!((f.replans(), f.route().map(Route::end)), (3, Some(Vec3::Y * 6.0)));
     }
 }

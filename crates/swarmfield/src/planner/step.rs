@@ -24,7 +24,7 @@ use crate::guide::{FollowContext, Follower};
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle};
-use crate::params::PlannerParams;
+use crate::params::{PlannerParams, StallParams};
 use crate::safety::{Barrier, Filtered, HalfSpace, SafetyLimits, Settled, filter_command, settle_strained};
 use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
@@ -278,8 +278,15 @@ impl StepContext<'_> {
                 .filter(within)
                 .filter(|&&(j, _)| self.obstacles[j as usize].shape.is_unbounded())
                 .map(|&(_, s)| s.normal);
+            // No stall is declared near the goal; a sub-goal short of it is only a waypoint, near
+            // which a drone may well be stuck (its route blocked by other drones).
+            let stall = if goal == self.goals[i] {
+                self.params.stall
+            } else {
+                StallParams { goal_distance: 0.0, ..self.params.stall }
+            };
             let (push, started) =
-                memory.escape.update(p, goal, free_speed * k.dt, &self.params.stall, &self.params.escape, surfaces);
+                memory.escape.update(p, goal, free_speed * k.dt, &stall, &self.params.escape, surfaces);
             force += push;
             memory.escape_started = started;
             if started && self.follow.is_some() {
