@@ -636,3 +636,33 @@ fn issue13_guided_reports_its_routes_and_the_other_methods_none() {
         assert!(d["guide_length"].is_null() && d["guide_replans"] == 0);
     }
 }
+
+#[test]
+fn issue13_guide_routes_reach_the_result_folder_and_the_page_and_can_be_hidden() {
+    let dir = tempfile::tempdir().unwrap();
+    let (guided, full) = (dir.path().join("guided"), dir.path().join("full"));
+    for (out, method) in [(&guided, "guided"), (&full, "full")] {
+        swarmfield()
+            .arg("run")
+            .arg(scenario("trap.toml"))
+            .args(["--method", method, "--out"])
+            .arg(out)
+            .assert()
+            .code(0);
+    }
+    let via = |d: &Path| -> Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("via_points.json")).unwrap()).unwrap()
+    };
+    let route = via(&guided)["drones"][0]["guide"].as_array().unwrap().len();
+    assert!(route >= 3, "a route round the sphere: {route} points");
+    assert!(via(&full)["drones"][0].get("guide").is_none(), "the paper's methods' files are as they were");
+    // `view` draws what `run` drew: the page carries the routes, and hides them on request.
+    let page = |extra: &[&str]| {
+        let html = dir.path().join("page.html");
+        swarmfield().arg("view").arg(&guided).arg("--html").arg(&html).args(extra).arg("--force").assert().code(0);
+        std::fs::read_to_string(&html).unwrap()
+    };
+    let shown = page(&[]);
+    assert!(shown.contains(r#""guide":[["#) && shown.contains(r#""show_guides":true"#));
+    assert!(page(&["--hide-guides"]).contains(r#""show_guides":false"#));
+}

@@ -2,8 +2,8 @@
 //! [--threads T] [--label NAME]`: many scenarios under many methods, in parallel.
 //!
 //! The work is a list of jobs, one per (scenario, method), in a fixed order (seed, then method
-//! in the order of `Method::ALL`; for a folder, file name, then seed, then method). `--shard K/N` keeps
-//! the K-th of N contiguous, equal parts of that list. Each job plans one scenario on a rayon
+//! in the order of `Method::ALL`; for a folder, file name, then seed, then method). `--shard
+//! K/N` keeps the K-th of N contiguous, equal parts of that list. Each job plans one scenario on a rayon
 //! worker and appends one JSON line (the keys of `run --json` plus `family` and `seed`, and
 //! `scenario_file` for a folder) to the output with a single write as soon as it finishes, so
 //! a sweep that is stopped keeps every finished line. A rerun with the same output skips the

@@ -210,12 +210,18 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_sub_goal_runs_ahead_on_the_route_and_comes_back_when_out_of_sight() {
+    /// An empty world's guide over `[0, 10]` along x, and a follower planned from the origin.
+    fn along_x() -> (Guide, Follower, Vec3) {
         let (from, goal) = (Vec3::ZERO, Vec3::X * 10.0);
         let guide = Guide::new(&[], &[from, goal], &PlannerParams::default());
         let mut f = Follower::default();
         f.plan(&guide, from, goal, &[]);
+        (guide, f, goal)
+    }
+
+    #[test]
+    fn the_sub_goal_runs_ahead_on_the_route_and_comes_back_when_out_of_sight() {
+        let (guide, mut f, goal) = along_x();
         let at = Vec3::new(3.0, 0.4, 0.0);
         assert_eq!(f.sub_goal(at, goal, &context(&guide, 1), |_, _| true), Vec3::X * 5.0);
         // Only nearer points in sight: the first of L/2, L/4, L/8 that is.
@@ -237,10 +243,7 @@ mod tests {
 
     #[test]
     fn a_stall_replans_from_where_the_drone_is_at_most_once_per_cooldown() {
-        let (from, goal) = (Vec3::ZERO, Vec3::X * 10.0);
-        let guide = Guide::new(&[], &[from, goal], &PlannerParams::default());
-        let mut f = Follower::default();
-        f.plan(&guide, from, goal, &[]);
+        let (guide, mut f, goal) = along_x();
         let drone = Vec3::new(2.0, 1.5, 0.0);
         f.request_replan();
         let _ = f.sub_goal(drone, goal, &context(&guide, 3), |_, _| true);

@@ -8,8 +8,9 @@ use crate::math::Vec3;
 use crate::obstacle::Obstacle;
 use crate::params::PlannerParams;
 
-/// The limits that must be finite and positive, the goals that must be finite, and the
-/// obstacles that must have a finite placement and size.
+/// The limits that must be finite and positive (the guide's lookahead at most the influence
+/// distance), the goals that must be finite, and the obstacles that must have a finite
+/// placement and size.
 pub(super) fn check_parts(goals: &[Vec3], obstacles: &[Obstacle], params: &PlannerParams) -> Result<()> {
     let positive = [
         ("dt", params.dt),
@@ -18,12 +19,30 @@ pub(super) fn check_parts(goals: &[Vec3], obstacles: &[Obstacle], params: &Plann
         ("safety_radius", params.safety_radius),
         ("influence_distance", params.influence_distance),
         ("goal_tolerance", params.goal_tolerance),
+        ("guide.lookahead", params.guide.lookahead),
+        ("guide.cell", params.guide.cell),
     ];
     if let Some((field, value)) = positive.into_iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
         return Err(Error::InvalidParameter {
             field: field.into(),
             value: value.to_string(),
             rule: "must be finite and > 0".into(),
+        });
+    }
+    // The sub-goal is checked to be in sight against the obstacles the step gathers, those
+    // within the influence distance at least.
+    if params.guide.lookahead > params.influence_distance {
+        return Err(Error::InvalidParameter {
+            field: "guide.lookahead".into(),
+            value: params.guide.lookahead.to_string(),
+            rule: format!("must be at most influence_distance ({})", params.influence_distance),
+        });
+    }
+    if params.guide.max_cells == 0 {
+        return Err(Error::InvalidParameter {
+            field: "guide.max_cells".into(),
+            value: "0".into(),
+            rule: "must be at least 1".into(),
         });
     }
     if let Some(i) = goals.iter().position(|g| !g.is_finite()) {
@@ -99,6 +118,15 @@ mod tests {
 
     fn plane(normal: Vec3, offset: f64, motion: Option<Motion>) -> Obstacle {
         Obstacle { shape: Shape::Plane(Plane { normal, offset }), motion }
+    }
+
+    #[test]
+    fn the_guide_lookahead_must_stay_within_the_influence_distance() {
+        let params = PlannerParams::default();
+        assert!(check_parts(&[Vec3::ONE], &[], &params).is_ok());
+        let far = PlannerParams { guide: crate::params::GuideParams { lookahead: 3.5, ..params.guide }, ..params };
+        let err = check_parts(&[Vec3::ONE], &[], &far).unwrap_err().to_string();
+        assert!(err.contains("guide.lookahead") && err.contains("influence_distance (3)"), "{err}");
     }
 
     #[test]

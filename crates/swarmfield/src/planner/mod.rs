@@ -188,7 +188,9 @@ impl Planner {
     /// # Errors
     /// [`crate::Error::InvalidParameter`] for a non-finite goal or obstacle, or a limit that is not
     /// finite and positive (`dt`, `max_speed`, `max_accel`, `safety_radius`,
-    /// `influence_distance`, `goal_tolerance`). The full rules are those of scenario files.
+    /// `influence_distance`, `goal_tolerance`, `guide.lookahead`, `guide.cell`), a guide lookahead
+    /// beyond the influence distance or a guide of no cell. The full rules are those of scenario
+    /// files.
     pub fn from_parts(goals: Vec<Vec3>, obstacles: Vec<Obstacle>, params: PlannerParams, seed: u64) -> Result<Self> {
         checks::check_parts(&goals, &obstacles, &params)?;
         Ok(Self::build(Parts { goals, obstacles, params, seed, formation: None, index: IndexKind::default() }))
