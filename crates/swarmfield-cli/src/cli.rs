@@ -22,7 +22,7 @@ pub struct Cli {
 pub enum Command {
     /// Plan one scenario and print a summary (exit 0: success, 1: not every drone arrived safely).
     Run(RunArgs),
-    /// Run the four methods on one scenario and print one row per method.
+    /// Run every method on one scenario (the paper's four and guided) and print one row per method.
     Compare(CompareArgs),
     /// Check a scenario file and list every problem.
     Validate(ValidateArgs),
@@ -105,6 +105,10 @@ pub struct FigureArgs {
     /// Write a self-contained interactive 3D replay page (.html).
     #[arg(long, value_name = "FILE")]
     pub html: Option<PathBuf>,
+    /// Leave the guide routes (`guided`) out of the figures, and start the replay page with
+    /// them hidden (its toggle shows them).
+    #[arg(long)]
+    pub hide_guides: bool,
 }
 
 /// `swarmfield compare`.
@@ -113,12 +117,15 @@ pub struct CompareArgs {
     /// Scenario and overrides.
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Print one JSON array of the four reports instead of the table.
+    /// Print one JSON array of the five reports instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Draw the four methods in a 2x2 grid (.png or .svg).
+    /// Draw the five methods in a grid of two columns (.png or .svg).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Leave the guide routes out of the figure.
+    #[arg(long)]
+    pub hide_guides: bool,
     /// Replace an existing figure.
     #[arg(long)]
     pub force: bool,
@@ -212,7 +219,7 @@ pub struct GenOptionArgs {
     /// Number of drones.
     #[arg(long)]
     pub drones: Option<usize>,
-    /// Number of obstacles (trap, swap, corridor: extra random spheres).
+    /// Number of obstacles (trap, swap, corridor, window, cup: extra random spheres).
     #[arg(long)]
     pub obstacles: Option<usize>,
     /// Volume size L in world units (flight length, cube side or circle diameter; sphere: the radius).
@@ -232,7 +239,7 @@ pub struct GenOptionArgs {
 /// `swarmfield gen`.
 #[derive(Debug, Args)]
 pub struct GenArgs {
-    /// Family: paper, gnron, trap, forest, swap, corridor or sphere.
+    /// Family: paper, gnron, trap, forest, swap, corridor, window, cup or sphere.
     pub family: String,
     /// Seed of the scene (and of the scenario's escape directions).
     #[arg(long, default_value_t = 0)]
@@ -251,12 +258,12 @@ pub struct GenArgs {
 /// `swarmfield sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// A family name (paper, gnron, trap, forest, swap, corridor, sphere) or a folder of scenario files.
+    /// A family name (paper, gnron, trap, forest, swap, corridor, window, cup, sphere) or a folder of scenario files.
     pub source: String,
     /// Half-open seed range A..B of a family sweep (0..30 is 30 seeds).
     #[arg(long)]
     pub seeds: Option<String>,
-    /// Comma-separated methods (classical, modified, escape, full), or `all` for the four.
+    /// Comma-separated methods (classical, modified, escape, full, guided), or `all` for the five.
     #[arg(long, default_value = "all")]
     pub methods: String,
     /// JSON-lines file to append to (created if missing; a rerun resumes).
@@ -301,7 +308,7 @@ impl From<SafetyArg> for SafetyMode {
     }
 }
 
-/// The four methods (`--method`).
+/// The methods (`--method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
     /// Classical APF.
@@ -312,6 +319,8 @@ pub enum MethodArg {
     Escape,
     /// Escape with the regression-search shortcut of every flown path.
     Full,
+    /// Full under a global guide: the field follows a sub-goal along a collision-free route.
+    Guided,
 }
 
 impl From<MethodArg> for Method {
@@ -321,6 +330,7 @@ impl From<MethodArg> for Method {
             MethodArg::Modified => Self::Modified,
             MethodArg::Escape => Self::Escape,
             MethodArg::Full => Self::Full,
+            MethodArg::Guided => Self::Guided,
         }
     }
 }

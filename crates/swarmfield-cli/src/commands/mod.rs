@@ -31,7 +31,7 @@ pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, Failure> {
 }
 
 /// Refuses `--set planner.method=...` where the command chooses the methods itself (`compare`
-/// runs all four, `sweep` those of `--methods`): the override would be silently replaced.
+/// runs every method, `sweep` those of `--methods`): the override would be silently replaced.
 pub fn refuse_method_override(overrides: &[Override], command: &str, instead: &str) -> Result<(), Failure> {
     match overrides.iter().find(|o| o.key() == "planner.method") {
         Some(o) => Err(Failure::input(anyhow::anyhow!("--set {o}: {command} chooses the method itself; {instead}"))),
@@ -89,7 +89,9 @@ pub fn check_image_name(flag: &str, path: &std::path::Path) -> Result<(), Failur
 }
 
 /// Writes the figures and the replay page that were asked for.
-pub fn write_figures(scene: &swarmfield_viz::SceneView, figures: &FigureArgs) -> Result<(), Failure> {
+pub fn write_figures(mut scene: swarmfield_viz::SceneView, figures: &FigureArgs) -> Result<(), Failure> {
+    scene.show_guides &= !figures.hide_guides;
+    let scene = &scene;
     let fail = |e: swarmfield_viz::VizError| Failure::output(anyhow::Error::new(e));
     if let Some(path) = &figures.plot {
         swarmfield_viz::plot_scene(scene, path, viz::SCENE_SIZE).map_err(fail)?;

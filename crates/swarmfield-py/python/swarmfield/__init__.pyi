@@ -75,7 +75,7 @@ class Scenario:
     def seed(self) -> int: ...
     @property
     def method(self) -> str:
-        """``classical``, ``modified``, ``escape`` or ``full``."""
+        """``classical``, ``modified``, ``escape``, ``full`` or ``guided``."""
     @property
     def dt(self) -> float:
         """The planner's step (s)."""
@@ -242,7 +242,7 @@ def sweep(
     ``swarmfield sweep FAMILY`` does; one dict per run (the ``run --json`` keys plus ``family``
     and ``seed``), in job order (seed, then method in the paper's order).
 
-    ``methods`` defaults to ``["full"]`` (``"all"``: the four). ``shard=(k, n)`` keeps the
+    ``methods`` defaults to ``["full"]`` (``"all"``: the five). ``shard=(k, n)`` keeps the
     k-th (1-based) of n contiguous, equal parts of the job list (``--shard K/N``): run each
     part from a Slurm array task, a Ray or a Dask worker, and concatenate. ``threads`` sizes
     the worker pool (default: one per core). Only ``full`` records its flight, so the other

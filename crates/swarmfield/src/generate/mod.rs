@@ -32,20 +32,27 @@
 //! | `swap` | K drones on a circle (or sphere, lifted to clear the ground) of diameter L fly to the antipodal points |
 //! | `corridor` | a closed wall of overlapping spheres, standing on the ground, with one round gap a drone fits through with margin |
 //! | `sphere` | the crowd crossing: K drones on a Fibonacci sphere fly to the antipodal points, with the crossing's planner settings |
+//! | `window` | a wall of boxes filling a fenced world floor to ceiling and fence to fence, with one window off every line of sight |
+//! | `cup` | a concave box cup open toward the drones, on every line of sight, with the goals behind it |
 
 mod corridor;
+mod cup;
 mod forest;
 mod gnron;
 mod paper;
 mod sphere;
 mod swap;
 mod trap;
+mod window;
 
 use crate::error::{Error, Result};
+use crate::geometry::Cuboid;
 use crate::math::{Real, Vec3};
 use crate::params::PlannerParams;
 use crate::rng::DroneRng;
-use crate::scenario::{DistanceOrOff, DroneFile, HeightOrNone, ObstacleFile, PlannerFile, ScenarioFile, WorldFile};
+use crate::scenario::{
+    BoundsFile, DistanceOrOff, DroneFile, HeightOrNone, ObstacleFile, PlannerFile, ScenarioFile, WorldFile,
+};
 
 /// Extra clearance (world units) every generated start and goal keeps beyond the validator's
 /// minimum, so that rounding never puts a drone on the boundary of a safety ball.
@@ -74,12 +81,25 @@ pub enum Family {
     Corridor,
     /// The crowd crossing: drones on a Fibonacci sphere swap to the antipodal points.
     Sphere,
+    /// A wall from fence to fence and floor to ceiling with one window off the lines of sight.
+    Window,
+    /// A concave cup open toward the drones, goals behind it.
+    Cup,
 }
 
 impl Family {
     /// Every family, in documentation order.
-    pub const ALL: [Self; 7] =
-        [Self::Paper, Self::Gnron, Self::Trap, Self::Forest, Self::Swap, Self::Corridor, Self::Sphere];
+    pub const ALL: [Self; 9] = [
+        Self::Paper,
+        Self::Gnron,
+        Self::Trap,
+        Self::Forest,
+        Self::Swap,
+        Self::Corridor,
+        Self::Window,
+        Self::Cup,
+        Self::Sphere,
+    ];
 
     /// The family's name on the command line and in sweep output.
     ///
@@ -96,6 +116,8 @@ impl Family {
             Self::Swap => "swap",
             Self::Corridor => "corridor",
             Self::Sphere => "sphere",
+            Self::Window => "window",
+            Self::Cup => "cup",
         }
     }
 
@@ -128,7 +150,7 @@ impl std::fmt::Display for Family {
 pub struct GenOptions {
     /// Number of drones.
     pub drones: Option<usize>,
-    /// Number of obstacles (for `trap`, `swap` and `corridor`: extra random spheres).
+    /// Number of obstacles (for `trap`, `swap`, `corridor`, `window` and `cup`: extra random spheres).
     pub obstacles: Option<usize>,
     /// Volume size L (world units): flight length, cube side or circle diameter (`sphere`: the radius).
     pub size: Option<Real>,
@@ -207,6 +229,8 @@ pub fn generate(family: Family, seed: u64, options: &GenOptions) -> Result<Scena
         Family::Swap => swap::generate(&mut rng, options)?,
         Family::Corridor => corridor::generate(&mut rng, options)?,
         Family::Sphere => sphere::generate(&mut rng, seed, options)?,
+        Family::Window => window::generate(&mut rng, options)?,
+        Family::Cup => cup::generate(&mut rng, options)?,
     };
     scene.name = format!("{}-{seed}", family.name());
     Ok(scene.into_file(seed, options.paper_weight, family == Family::Paper))
@@ -256,7 +280,11 @@ struct Scene {
     safety_radius: Real,
     /// The floor height (`[world]` floor), if the scene has a ground.
     floor: Option<Real>,
+    /// The geofence box `(min, max)` (`[world]` bounds), if the scene has one.
+    bounds: Option<(Vec3, Vec3)>,
     spheres: Vec<(Vec3, Real)>,
+    /// Axis-aligned boxes `(centre, size)`.
+    boxes: Vec<(Vec3, Vec3)>,
     starts: Vec<Vec3>,
     goals: Vec<Vec3>,
     /// Planner keys the family sets (the rest keep the planner's defaults).
@@ -268,9 +296,10 @@ impl Scene {
         Self { safety_radius: PlannerParams::default().safety_radius, floor: Some(GROUND), ..Self::default() }
     }
 
-    /// Smallest clearance (surface distance) from `p` to the spheres placed so far.
+    /// Smallest clearance (surface distance) from `p` to the spheres and boxes placed so far.
     fn clearance(&self, p: Vec3) -> Real {
-        self.spheres.iter().map(|&(c, r)| p.distance(c) - r).fold(Real::INFINITY, Real::min)
+        let boxes = self.boxes.iter().map(|&(center, size)| Cuboid { center, size }.distance(p).distance);
+        self.spheres.iter().map(|&(c, r)| p.distance(c) - r).chain(boxes).fold(Real::INFINITY, Real::min)
     }
 
     /// Whether a drone may start or end at `p` among the spheres and the points `others`, above
@@ -295,6 +324,7 @@ impl Scene {
     fn lift(&mut self, height: Real) {
         let up = Vec3::Z * height;
         self.spheres.iter_mut().for_each(|(c, _)| *c += up);
+        self.boxes.iter_mut().for_each(|(c, _)| *c += up);
         self.starts.iter_mut().chain(&mut self.goals).for_each(|p| *p += up);
     }
 
@@ -366,7 +396,11 @@ impl Scene {
             name: Some(self.name),
             seed: Some(seed),
             planner,
-            world: self.floor.map(|f| WorldFile { floor: Some(HeightOrNone::Height(f)), ..WorldFile::default() }),
+            world: (self.floor.is_some() || self.bounds.is_some()).then(|| WorldFile {
+                floor: self.floor.map(HeightOrNone::Height),
+                bounds: self.bounds.map(|(lo, hi)| BoundsFile { min: Some(round(lo)), max: Some(round(hi)) }),
+                ..WorldFile::default()
+            }),
             obstacles: self
                 .spheres
                 .iter()
@@ -375,6 +409,12 @@ impl Scene {
                     radius: Some(round6(r)),
                     ..ObstacleFile::default()
                 })
+                .chain(self.boxes.iter().map(|&(c, size)| ObstacleFile {
+                    shape: Some("box".into()),
+                    center: Some(round(c)),
+                    size: Some(round(size)),
+                    ..ObstacleFile::default()
+                }))
                 .collect(),
             drones: self
                 .starts

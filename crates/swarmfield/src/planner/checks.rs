@@ -161,6 +161,18 @@ mod tests {
     }
 
     #[test]
+    fn the_guide_lookahead_must_stay_within_the_influence_distance() {
+        let params = PlannerParams::default();
+        assert!(check_parts(&[Vec3::ONE], &[], &params).is_ok());
+        let far = PlannerParams { guide: crate::params::GuideParams { lookahead: 3.5, ..params.guide }, ..params };
+        let err = check_parts(&[Vec3::ONE], &[], &far).unwrap_err().to_string();
+        assert!(
+            err.contains("planner.guide_lookahead = 3.5") && err.contains("planner.influence_distance (3)"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn a_plane_passes_though_its_box_is_infinite() {
         let ball = Obstacle { shape: Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 }), motion: None };
         let tilted = Vec3::new(1.0, 1.0, 1.0).normalize();

@@ -34,10 +34,15 @@
 //! sources are the obstacles then the drones with clearance `<= rho0`, each in index order, so
 //! both give bit-identical commands.
 //!
-//! The parts, one file each: the per-drone passes of a step (`step.rs`: sources, field, escape,
-//! kinematics), the clock and what depends on it (`schedule.rs`: moving obstacles, a moving
-//! formation's goals), the drones' ids and limits (`roster.rs`), the tracked obstacles
-//! (`tracked.rs`) and the checks of what a caller hands over without a scenario file
+//! Under `guided` the planner also holds the scene's [`Guide`] (built at the first plan, from
+//! the drones' positions and goals and the static obstacles, and shared by all drones) and each
+//! drone's route ([`crate::guide::Follower`]); [`Planner::plan_routes`] plans them before the
+//! first step (the first [`Planner::command`] does it otherwise).
+//!
+//! The parts, one file each: the per-drone passes of a step (`step.rs`: sources, sub-goal, field,
+//! escape, kinematics, safety), the clock and what depends on it (`schedule.rs`: moving
+//! obstacles, a moving formation's goals), the drones' ids and limits (`roster.rs`), the tracked
+//! obstacles (`tracked.rs`) and the checks of what a caller hands over without a scenario file
 //! (`checks.rs`).
 
 mod checks;
@@ -54,6 +59,8 @@ pub use tracked::TrackedObstacle;
 use crate::error::{Error, Result};
 use crate::field::FieldParams;
 use crate::formation::Formation;
+use crate::geometry::Shape;
+use crate::guide::{FollowContext, Guide, Route};
 use crate::math::{Real, Vec3};
 use crate::obstacle::{Obstacle, Obstacles};
 use crate::params::{DroneLimits, PlannerParams};
@@ -61,6 +68,7 @@ use crate::scenario::Scenario;
 use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex};
 use roster::Roster;
 use schedule::Schedule;
+use std::sync::Arc;
 use step::{DroneMemory, Neighbours, StepContext};
 use tracked::Tracked;
 
@@ -136,6 +144,10 @@ pub struct Planner {
     /// The velocity commands of a step, before they become [`Command`]s (kept for its
     /// allocation).
     velocities: Vec<Vec3>,
+    /// The scene's guide (`guided`; built at the first plan).
+    guide: Option<Arc<Guide>>,
+    /// The moving obstacles' shapes now (`guided`: what a replan goes round).
+    moving_shapes: Vec<Shape>,
 }
 
 /// Intervals within this much (relative to the clock, at least to `dt`) of `dt` count as `dt`.
@@ -227,7 +239,8 @@ impl Planner {
     ///
     /// # Errors
     /// [`crate::Error::Invalid`] listing every problem: the parameters under the rules of a
-    /// scenario file's `[planner]` table (the same keys and messages, `planner.dt` and so on),
+    /// scenario file's `[planner]` table (the same keys and messages, `planner.dt`,
+    /// `planner.guide_cell` and so on),
     /// goals (`goals[i]`) and obstacles (`obstacles[j]`) that are not finite, beyond
     /// [`crate::scenario::MAX_MAGNITUDE`] or of a size that is not positive.
     pub fn from_parts(goals: Vec<Vec3>, obstacles: Vec<Obstacle>, params: PlannerParams, seed: u64) -> Result<Self> {
@@ -259,6 +272,8 @@ impl Planner {
             tracked: Tracked::default(),
             last_command_s: None,
             velocities: Vec::new(),
+            guide: None,
+            moving_shapes: Vec::new(),
         };
         planner.set_time(0.0);
         planner
@@ -436,6 +451,24 @@ impl Planner {
         velocity_commands.clear();
         velocity_commands.resize(n, Vec3::ZERO);
         self.schedule.depart_when_formed(positions, &self.goals, self.params.goal_tolerance);
+        if self.params.method.guides() && self.guide.is_none() {
+            self.plan_all(positions);
+        }
+        self.moving_shapes.clear();
+        if self.guide.is_some() {
+            self.moving_shapes.extend(self.schedule.moving_now.states().iter().map(|m| m.shape));
+        }
+        let guide_radius = self.guide_radius();
+        let follow = self.guide.as_deref().map(|guide| FollowContext {
+            guide,
+            lookahead: self.params.guide.lookahead,
+            horizon: self.params.guide.lookahead + self.params.influence_distance,
+            step: self.step,
+            cooldown: self.params.stall.window_steps,
+            moving: &self.moving_shapes,
+            safety_radius: guide_radius,
+            goals_settled: self.schedule.goals_settled(),
+        });
         let neighbours = match self.index {
             IndexKind::Grid => {
                 self.lists.update(positions);
@@ -456,6 +489,7 @@ impl Planner {
             velocities,
             steps,
             reciprocal: self.params.reciprocal_rule(),
+            follow,
         };
         ctx.command_all(&mut velocity_commands, &mut self.drones);
         let settled = ctx.settle(&mut velocity_commands, &mut self.drones);
@@ -527,6 +561,84 @@ impl Planner {
         }
     }
 
+    /// Plans every drone's route from `positions` (`guided` only; nothing otherwise): builds the
+    /// scene's guide over the positions, the goals and the static obstacles, then plans each
+    /// drone's route (in parallel; each route depends only on its drone). A drone whose goal
+    /// cannot be reached is marked ([`Planner::unreachable`]) and flies toward its goal. A moving
+    /// formation's drones are planned once its goals have settled. The first
+    /// [`Planner::command`] calls this when it has not been called.
+    ///
+    /// ```
+    /// use swarmfield::{Planner, PlannerParams};
+    /// use swarmfield::math::Vec3;
+    /// let mut planner = Planner::from_parts(vec![Vec3::X * 8.0], Vec::new(), PlannerParams::default(), 1).unwrap();
+    /// planner.plan_routes(&[Vec3::ZERO]).unwrap();
+    /// assert_eq!(planner.guide_lengths().next(), Some(Some(8.0)));
+    /// ```
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParameter`] when `positions` does not have one finite entry per drone.
+    pub fn plan_routes(&mut self, positions: &[Vec3]) -> Result<()> {
+        checks::check_state(self.goals.len(), positions, positions)?;
+        if self.params.method.guides() {
+            self.plan_all(positions);
+        }
+        Ok(())
+    }
+
+    /// Builds the guide and plans every drone whose goal is settled.
+    fn plan_all(&mut self, positions: &[Vec3]) {
+        let statics: Vec<Shape> = self.obstacles.static_obstacles().iter().map(|o| o.shape).collect();
+        let points: Vec<Vec3> = positions.iter().chain(&self.goals).copied().collect();
+        // One guide for the swarm, inflated by the largest drone's radius.
+        let params = PlannerParams { safety_radius: self.guide_radius(), ..self.params };
+        let guide = Arc::new(Guide::new(&statics, &points, &params));
+        if self.schedule.goals_settled() {
+            let moving: Vec<Shape> = self.schedule.moving_now.states().iter().map(|m| m.shape).collect();
+            let plan =
+                |(i, d): (usize, &mut DroneMemory)| d.follower.plan(&guide, positions[i], self.goals[i], &moving);
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                self.drones.par_iter_mut().enumerate().for_each(plan);
+            }
+            #[cfg(not(feature = "parallel"))]
+            self.drones.iter_mut().enumerate().for_each(plan);
+        }
+        self.guide = Some(guide);
+    }
+
+    /// The radius the guide's routes keep from the obstacles: the largest drone's.
+    fn guide_radius(&self) -> Real {
+        self.roster.limits().iter().map(|l| l.safety_radius).fold(self.params.safety_radius, Real::max)
+    }
+
+    /// The scene's guide, once built (`guided` only).
+    #[must_use]
+    pub fn guide(&self) -> Option<&Guide> {
+        self.guide.as_deref()
+    }
+
+    /// Whether the guide proved each drone's goal unreachable (`false` for other methods).
+    pub fn unreachable(&self) -> impl Iterator<Item = bool> + '_ {
+        self.drones.iter().map(|d| d.follower.is_unreachable())
+    }
+
+    /// The first route planned for each drone (`None` for other methods, or without a route).
+    pub fn guide_routes(&self) -> impl Iterator<Item = Option<&Route>> + '_ {
+        self.drones.iter().map(|d| d.follower.first_route())
+    }
+
+    /// The length of each drone's first route (`None` for other methods, or without a route).
+    pub fn guide_lengths(&self) -> impl Iterator<Item = Option<Real>> + '_ {
+        self.guide_routes().map(|r| r.map(Route::length))
+    }
+
+    /// Routes planned again for each drone so far.
+    pub fn guide_replans(&self) -> impl Iterator<Item = u32> + '_ {
+        self.drones.iter().map(|d| d.follower.replans())
+    }
+
     /// Steps at which the safety filter changed each drone's command, so far.
     pub fn filter_interventions(&self) -> impl Iterator<Item = u32> + '_ {
         self.drones.iter().map(|d| d.filter.interventions)
@@ -553,7 +665,8 @@ impl Planner {
 
     /// Replaces the obstacles seen from the next step on (moving obstacles: pass their current
     /// placement before each [`Planner::command`]). The drones' escape memory is kept; the
-    /// obstacle index is rebuilt (O(M log M)) and the drones' cached obstacle lists dropped.
+    /// obstacle index is rebuilt (O(M log M)) and the drones' cached obstacle lists dropped;
+    /// under `guided` the next command builds the guide again and replans every route.
     /// The world's surfaces are obstacles too ([`crate::geometry::Shape::Plane`]): a planner
     /// built from a scenario with `[world]` keeps them only if they are in the new list.
     ///
@@ -581,6 +694,8 @@ impl Planner {
         self.obstacles = Obstacles::new(obstacles);
         self.obstacle_index = obstacle_index(self.index, self.obstacles.static_obstacles());
         self.drones.iter_mut().for_each(|d| d.near.clear());
+        // A new world: the next command builds the guide again and replans every route.
+        self.guide = None;
         // Obstacles with a motion move with the planner clock from here on.
         self.set_time(time);
         Ok(())

@@ -2,12 +2,15 @@
 //!
 //! 1. **sources**: the obstacles, then the drones, whose clearance is within `rho0`, each in
 //!    index order ([`StepContext::gather_sources`]);
-//! 2. **field**: the APF force of those sources, plus the moving obstacles' repulsion;
-//! 3. **escape**: the stall detector's sideways push (`escape` and `full`), turned along the
-//!    world surfaces among the sources;
-//! 4. **kinematics**: the force read as a desired velocity under the drone's own speed,
+//! 2. **sub-goal** (`guided` only): the point of the drone's route the field aims at, in sight
+//!    through the obstacle sources ([`crate::guide::Follower`]); the goal itself otherwise;
+//! 3. **field**: the APF force of those sources, plus the moving obstacles' repulsion, toward
+//!    the sub-goal;
+//! 4. **escape**: the stall detector's sideways push (`escape`, `full`, `guided`), turned along
+//!    the world surfaces among the sources; under `guided` a stall also asks for a replan;
+//! 5. **kinematics**: the force read as a desired velocity under the drone's own speed,
 //!    acceleration and arrival limits ([`crate::kinematics`]): the field's velocity command;
-//! 5. **safety**: with `safety = "filter"`, the closest command to it that keeps a straight-line
+//! 6. **safety**: with `safety = "filter"`, the closest command to it that keeps a straight-line
 //!    stop clear of every obstacle, world surface and neighbour in reach, and that meets the
 //!    reciprocal constraints of the neighbours within `reciprocal_distance` when it can
 //!    ([`crate::safety`]).
@@ -23,10 +26,11 @@
 
 use crate::escape::EscapeMemory;
 use crate::field::{FieldParams, RepulsiveSource};
+use crate::guide::{FollowContext, Follower};
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle};
-use crate::params::{DroneLimits, PlannerParams};
+use crate::params::{DroneLimits, PlannerParams, StallParams};
 use crate::safety::{
     Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, Settled, filter_with_guidance, settle_strained,
 };
@@ -59,6 +63,8 @@ pub(super) struct DroneMemory {
     pub(super) filter: FilterMemory,
     /// Whether the field's force of the last step was not finite (the step is refused).
     pub(super) non_finite_force: bool,
+    /// Its route (`guided`).
+    pub(super) follower: Follower,
 }
 
 /// What the safety filter keeps of a drone.
@@ -130,6 +136,7 @@ impl DroneMemory {
             escape_started: false,
             filter: FilterMemory::default(),
             non_finite_force: false,
+            follower: Follower::default(),
         }
     }
 }
@@ -164,6 +171,8 @@ pub(super) struct StepContext<'a> {
     pub(super) steps: Real,
     /// The filter's reciprocal constraints (`None`: off, or the filter is).
     pub(super) reciprocal: Option<ReciprocalRule>,
+    /// The route following of `guided` (`None`: the field aims at the goal).
+    pub(super) follow: Option<FollowContext<'a>>,
 }
 
 /// What a step derives from one drone's limits.
@@ -278,11 +287,24 @@ impl StepContext<'_> {
     /// Runs drone `i`'s passes: its velocity command, with `memory` updated.
     pub(super) fn drone_command(&self, i: usize, memory: &mut DroneMemory, scratch: &mut Scratch) -> Vec3 {
         let p = self.positions[i];
-        let goal = self.goals[i];
         let setup = self.setup(i);
         let field = &setup.field;
         let sources = &mut scratch.sources;
         let obstacle_sources = self.gather(i, &setup, &mut memory.near, sources);
+        let goal = match &self.follow {
+            None => self.goals[i],
+            Some(follow) => {
+                // Every obstacle a segment of length `L <= rho0` from the drone comes within `r`
+                // of is within the gather reach, so the obstacle sources are all it must miss.
+                let r = field.safety_radius;
+                let visible = |a: Vec3, b: Vec3| {
+                    sources[..obstacle_sources]
+                        .iter()
+                        .all(|&(j, _)| self.obstacles[j as usize].shape.segment_distance(a, b) >= r)
+                };
+                memory.follower.sub_goal(p, self.goals[i], follow, visible)
+            }
+        };
         let rho0 = field.influence_distance;
         let within = |s: &&(u32, RepulsiveSource)| s.1.clearance <= rho0;
         memory.sources = SourceCounts {
@@ -302,17 +324,20 @@ impl StepContext<'_> {
                 .filter(within)
                 .filter(|&&(j, _)| self.obstacles[j as usize].shape.is_unbounded())
                 .map(|&(_, s)| s.normal);
-            let (push, started) = memory.escape.update(
-                p,
-                goal,
-                free_speed * k.dt,
-                self.steps,
-                &self.params.stall,
-                &self.params.escape,
-                surfaces,
-            );
+            // No stall is declared near the goal; a sub-goal short of it is only a waypoint, near
+            // which a drone may well be stuck (its route blocked by other drones).
+            let stall = if goal == self.goals[i] {
+                self.params.stall
+            } else {
+                StallParams { goal_distance: 0.0, ..self.params.stall }
+            };
+            let (push, started) =
+                memory.escape.update(p, goal, free_speed * k.dt, self.steps, &stall, &self.params.escape, surfaces);
             force += push;
             memory.escape_started = started;
+            if started && self.follow.is_some() {
+                memory.follower.request_replan();
+            }
         }
         memory.non_finite_force = !force.is_finite();
         let command = k.velocity_command(force, self.velocities[i], goal - p);

@@ -170,6 +170,11 @@ pub struct PlannerFile {
     pub reciprocal_distance: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sidestep: Option<f64>,
+    pub guide_lookahead: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guide_cell: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guide_max_cells: Option<u64>,
 }
 
 /// One `[[obstacles]]` entry. Which keys are required depends on `shape`.
