@@ -15,7 +15,7 @@ def test_rows_come_in_job_order_with_family_and_seed():
 
 def test_shards_concatenate_into_the_whole():
     whole = sf.sweep("gnron", seeds=range(5), methods="all", threads=2)
-    assert len(whole) == 20
+    assert len(whole) == 25  # 5 seeds x the five methods
     parts = [sf.sweep("gnron", seeds=range(5), methods="all", shard=(k, 3)) for k in (1, 2, 3)]
     assert sum(parts, []) == whole
 
