@@ -1,13 +1,16 @@
 //! Issue 8: the online API reproduces the batch run bit for bit, and the timed trajectories of
-//! `full` are conflict-free and within the kinematic limits over continuous time.
+//! `full` are conflict-free and within the kinematic limits over continuous time. Issue 15:
+//! they are smooth, clear of every obstacle, and take at most 1.25 times the flight.
 
 use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
 use proptest::test_runner::TestRunner;
 use std::cell::Cell;
 use std::fmt::Write as _;
 use swarmfield::math::Vec3;
 use swarmfield::scenario::Format;
-use swarmfield::timing::{PathSource, separation::min_separation};
+use swarmfield::timing::blend::{PathLimits, along_path};
+use swarmfield::timing::{LIMIT_TOLERANCE, MAX_PIECES, PathSource, separation::min_separation};
 use swarmfield::{Planner, Scenario, SimOptions, Simulation, plan};
 
 fn scenario(name: &str) -> Scenario {
@@ -78,24 +81,93 @@ fn crossing_straightened_paths_conflict_and_are_resolved() {
     let (sep, _) = min_separation(&timed.trajectories[0], &timed.trajectories[1]);
     assert!(sep >= 2.0 * s.params.safety_radius, "separation {sep}");
     assert_eq!(out.report.trajectory_min_separation, Some(sep));
-    // Resolved by a delay, both still on their straight paths.
+    // Resolved in time (a delay or a slower flight), both still on their straight paths.
     assert!(timed.trajectories.iter().all(|t| t.source == PathSource::Shortened));
-    let delays: Vec<f64> = out.report.drones.iter().map(|d| d.trajectory_start_delay_s.unwrap()).collect();
-    assert!(delays.iter().any(|&d| d > 0.0), "{delays:?}");
-    // Without the delay they would meet in the middle.
-    let undelayed = swarmfield::timing::TimedTrajectory::stop_at_corners(
-        &timed.trajectories[1].via_points(),
-        0.0,
-        s.params.max_speed,
-        s.params.max_accel,
-    );
-    let other = swarmfield::timing::TimedTrajectory::stop_at_corners(
-        &timed.trajectories[0].via_points(),
-        0.0,
-        s.params.max_speed,
-        s.params.max_accel,
-    );
-    assert!(min_separation(&other, &undelayed).0 < 2.0 * s.params.safety_radius);
+    let limits = PathLimits { max_speed: s.params.max_speed, max_accel: s.params.max_accel, max_jerk: None };
+    let own: Vec<_> =
+        out.shortened.iter().map(|c| along_path(&c.points, &vec![None; c.points.len()], limits, 1.0)).collect();
+    assert!(min_separation(&own[0], &own[1]).0 < 2.0 * s.params.safety_radius, "at their own timing they meet");
+    let retimed = timed
+        .trajectories
+        .iter()
+        .zip(&own)
+        .any(|(t, o)| t.start_delay_s > 0.0 || t.end_time_s() > o.end_time_s() + 1e-9);
+    assert!(retimed, "one of them waits or flies slower");
+}
+
+/// Everything the timed trajectories promise, checked from outside the timing code: within the
+/// limits, no jump of position or velocity, at rest at both ends, within the piece budget,
+/// clear of every obstacle at 200 Hz, and (when the flight did not collide) `2 r` apart over
+/// continuous time and at dense samples.
+fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String> {
+    let timed = out.timed.as_ref().ok_or("no timed trajectories")?;
+    let p = s.params;
+    let obstacles = swarmfield::Planner::new(s).all_obstacles().to_vec();
+    let last = out.trajectory.frames.last().ok_or("no frames")?;
+    for (i, t) in timed.trajectories.iter().enumerate() {
+        let id = &s.drones[i].id;
+        let tol = 1.0 + LIMIT_TOLERANCE;
+        if t.max_speed() > p.max_speed * tol || t.max_derivative(2) > p.max_accel * tol {
+            return Err(format!("{id}: speed {} accel {}", t.max_speed(), t.max_derivative(2)));
+        }
+        if t.max_velocity_jump() > 1e-9 || t.max_position_gap() > 1e-9 {
+            return Err(format!("{id}: jump {} gap {}", t.max_velocity_jump(), t.max_position_gap()));
+        }
+        if t.pieces.len() + usize::from(t.start_delay_s > 0.0) > MAX_PIECES {
+            return Err(format!("{id}: {} pieces", t.pieces.len()));
+        }
+        if t.start != s.drones[i].start || t.position(0.0) != t.start || t.velocity(0.0) != Vec3::ZERO {
+            return Err(format!("{id}: does not start at rest at its start"));
+        }
+        // It ends at rest where the flight ended, or past it by the braking of its last speed.
+        let frames = &out.trajectory.frames;
+        let v_end = frames[frames.len() - 1].positions[i] - frames[frames.len().saturating_sub(2)].positions[i];
+        let braking = (v_end.length() / p.dt).powi(2) / (2.0 * p.max_accel) + p.max_accel * p.dt * p.dt;
+        let off = t.end().distance(last.positions[i]);
+        if off > 1e-3 + braking || t.velocity(t.end_time_s()) != Vec3::ZERO {
+            return Err(format!("{id}: ends {off} from the flight's end"));
+        }
+        if !timed.uncertified.contains(&i) {
+            let end = timed.duration_s;
+            for k in 0..=(end * 200.0) as usize {
+                let time = k as f64 / 200.0;
+                let x = t.position(time);
+                for o in &obstacles {
+                    let d = o.shape_at(time).distance(x).distance - p.safety_radius;
+                    if d < -1e-9 {
+                        return Err(format!("{id}: clearance {d} at {time}"));
+                    }
+                }
+            }
+        }
+    }
+    if out.report.collisions == 0 {
+        if timed.conflicts_left != 0 {
+            return Err(format!("{} conflicts left", timed.conflicts_left));
+        }
+        let n = timed.trajectories.len();
+        let mut closest = f64::INFINITY;
+        for i in 0..n {
+            for k in i + 1..n {
+                let (a, b) = (&timed.trajectories[i], &timed.trajectories[k]);
+                let (d, _) = min_separation(a, b);
+                if d < 2.0 * p.safety_radius {
+                    return Err(format!("pair {i} {k}: {d}"));
+                }
+                closest = closest.min(d);
+                for j in 0..=400 {
+                    let t = timed.duration_s * f64::from(j) / 400.0;
+                    if a.position(t).distance(b.position(t)) < d - 1e-9 {
+                        return Err(format!("pair {i} {k}: sampled below the certified {d}"));
+                    }
+                }
+            }
+        }
+        if n > 1 && out.report.trajectory_min_separation.is_some_and(|m| m != closest) {
+            return Err(format!("reported {:?}, closest {closest}", out.report.trajectory_min_separation));
+        }
+    }
+    Ok(())
 }
 
 fn swarm_toml(
@@ -120,8 +192,8 @@ fn swarm_toml(
 }
 
 /// The timed trajectories of `full` on random swaps through a few spheres: within the kinematic
-/// limits always, and pairwise separated over continuous time whenever the flight had no
-/// collision. Scenes that do not validate, or flights that collide, cannot show the
+/// limits, smooth and clear of the spheres always ([`check_timed`]), and pairwise separated
+/// over continuous time whenever the flight had no collision. Scenes that do not validate, or flights that collide, cannot show the
 /// separation, so the test counts the cases that did.
 #[test]
 fn full_trajectories_are_separated_and_within_limits() {
@@ -142,44 +214,11 @@ fn full_trajectories_are_separated_and_within_limits() {
             // Generated spheres may sit on a start or goal: such scenes are not valid inputs.
             let Ok(s) = Scenario::from_str_as(&text, Format::Toml, "gen.toml") else { return Ok(()) };
             let out = plan(&s);
-            let timed = out.timed.as_ref().unwrap();
-            let p = s.params;
-            if out.report.collisions == 0 {
-                prop_assert_eq!(timed.conflicts_left, 0);
-                let mut closest = f64::INFINITY;
-                for i in 0..n {
-                    for k in i + 1..n {
-                        let (d, _) = min_separation(&timed.trajectories[i], &timed.trajectories[k]);
-                        prop_assert!(d >= 2.0 * p.safety_radius, "pair {} {}: {}", i, k, d);
-                        closest = closest.min(d);
-                        // The exact value is a lower bound of a dense sampling.
-                        let end = timed.duration_s;
-                        for j in 0..=400 {
-                            let t = end * f64::from(j) / 400.0;
-                            let x = timed.trajectories[i].position(t).distance(timed.trajectories[k].position(t));
-                            prop_assert!(x >= d - 1e-9);
-                        }
-                    }
-                }
-                prop_assert_eq!(out.report.trajectory_min_separation, Some(closest));
-                separated.set(separated.get() + 1);
+            if let Err(e) = check_timed(&s, &out) {
+                return Err(TestCaseError::fail(e));
             }
-            for (i, t) in timed.trajectories.iter().enumerate() {
-                prop_assert!(t.max_speed() <= p.max_speed * (1.0 + 1e-9), "speed {}", t.max_speed());
-                let (accel, jump) = t.max_accel_and_jump();
-                match t.source {
-                    PathSource::Shortened => {
-                        prop_assert!(accel <= p.max_accel * (1.0 + 1e-9), "accel {}", accel);
-                        prop_assert!(jump <= 1e-9, "velocity jump {}", jump);
-                    }
-                    PathSource::Flown => {
-                        prop_assert!(accel == 0.0);
-                        prop_assert!(jump <= p.max_accel * p.dt * (1.0 + 1e-9), "jump {}", jump);
-                    }
-                }
-                // It starts at the start and ends where the flight ended.
-                prop_assert_eq!(t.start, s.drones[i].start);
-                prop_assert!(t.end().distance(out.trajectory.frames.last().unwrap().positions[i]) < 1e-9);
+            if out.report.collisions == 0 {
+                separated.set(separated.get() + 1);
             }
             Ok(())
         })
@@ -229,4 +268,59 @@ fn online_api_rejects_bad_parts_naming_the_field() {
     let mut c3 = Vec::new();
     without.command(&[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c3).unwrap();
     assert!(c2[0].x < c3[0].x, "the obstacle ahead slows the drone: {} vs {}", c2[0].x, c3[0].x);
+}
+
+/// Issue 15: on every bundled scene and every method the timed trajectories keep all their
+/// promises ([`check_timed`]) and take at most 1.25 times the flight.
+#[test]
+fn issue15_timed_trajectories_are_smooth_safe_and_within_a_quarter_of_the_flight() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(root).unwrap() {
+        let path = entry.unwrap().path();
+        let base = Scenario::from_path(&path).unwrap();
+        for method in [swarmfield::Method::Escape, swarmfield::Method::Full] {
+            let mut s = base.clone();
+            s.params.method = method;
+            let out = plan(&s);
+            let name = format!("{} {method}", s.name);
+            check_timed(&s, &out).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let (duration, flight) = (out.report.trajectory_duration_s.unwrap(), out.report.time_s);
+            assert!(duration <= 1.25 * flight, "{name}: {duration} s against a {flight} s flight");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 16, "{checked} runs");
+}
+
+/// Issue 15: 100 drones crossing a sphere to their antipodes (the `sphere` crossing, dt 0.1):
+/// the straightened paths all meet at the centre, yet the timed set keeps `2 r` and ends within
+/// 1.25 times the flight.
+#[test]
+fn issue15_the_hundred_drone_sphere_crossing_times_within_a_quarter_of_the_flight() {
+    let n = 100;
+    let radius = (2.5 * (n as f64 / (4.0 * std::f64::consts::PI)).sqrt()).max(10.0);
+    let golden = std::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
+    let mut text = String::from(
+        "name = \"sphere-100\"\nseed = 1\n[planner]\nmethod = \"full\"\nsafety_radius = 0.5\n\
+        max_speed = 2.0\ndt = 0.1\ninfluence_distance = 3.0\nmax_steps = 3000\n",
+    );
+    for i in 0..n {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let p = Vec3::new(r * (golden * i as f64).cos(), r * (golden * i as f64).sin(), z) * radius;
+        let _ =
+            write!(text, "[[drones]]\nstart = [{}, {}, {}]\ngoal = [{}, {}, {}]\n", p.x, p.y, p.z, -p.x, -p.y, -p.z);
+    }
+    let s = Scenario::from_str_as(&text, Format::Toml, "sphere-100.toml").unwrap();
+    let out = plan(&s);
+    assert!(out.report.success, "{:?}", out.report.termination);
+    assert_eq!(out.report.trajectory_conflicts, Some(n * (n - 1) / 2), "every straight line meets every other");
+    let duration = out.report.trajectory_duration_s.unwrap();
+    assert!(duration <= 1.25 * out.report.time_s, "{duration} s against a {} s flight", out.report.time_s);
+    let sep = out.report.trajectory_min_separation.unwrap();
+    assert!(sep >= 2.0 * s.params.safety_radius, "{sep}");
+    let timed = out.timed.as_ref().unwrap();
+    assert_eq!(timed.conflicts_left, 0);
+    assert!(timed.trajectories.iter().all(|t| t.max_velocity_jump() < 1e-9 && t.pieces.len() < MAX_PIECES));
 }

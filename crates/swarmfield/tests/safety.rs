@@ -198,12 +198,18 @@ fn a_drone_walled_in_is_reported_blocked_early() {
     assert!(fly(&scenario).collisions > 0);
 }
 
-/// The keys a report had before the safety layer, recursively: what the pins hold.
+/// The keys a report had before the safety layer, recursively, less the timed-trajectory keys
+/// (`trajectory_*`, top-level and per drone): what the pins hold that must not change. The
+/// timed trajectories were rebuilt on purpose (issue 15, smooth timing); every other key
+/// still matches bit for bit.
 fn without_new_keys(value: &serde_json::Value) -> serde_json::Value {
     match value {
         serde_json::Value::Object(map) => map
             .iter()
-            .filter(|(k, _)| !matches!(k.as_str(), "safety" | "filter_interventions" | "stopped_drones"))
+            .filter(|(k, _)| {
+                !matches!(k.as_str(), "safety" | "filter_interventions" | "stopped_drones")
+                    && !k.starts_with("trajectory_")
+            })
             .map(|(k, v)| (k.clone(), without_new_keys(v)))
             .collect(),
         serde_json::Value::Array(items) => items.iter().map(without_new_keys).collect(),
@@ -214,7 +220,10 @@ fn without_new_keys(value: &serde_json::Value) -> serde_json::Value {
 #[test]
 fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
     // tests/pinned holds `run --json --method M` of every bundled scene and method, made by the
-    // release before the safety layer existed (so before world surfaces too).
+    // release before the safety layer existed (so before world surfaces too). The comparison
+    // skips exactly the timed-trajectory keys (`trajectory_*`, top-level and per drone, in both
+    // the pins and the report): issue 15 rebuilt the timing on purpose. Every other key must
+    // match bit for bit.
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let mut checked = 0;
     for entry in std::fs::read_dir(format!("{root}/scenarios")).unwrap() {
@@ -234,7 +243,7 @@ fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
             )
             .unwrap();
             let report = serde_json::to_value(Simulation::new(&scenario, SimOptions::default()).run().report).unwrap();
-            assert_eq!(without_new_keys(&report), pinned, "{name} {method}");
+            assert_eq!(without_new_keys(&report), without_new_keys(&pinned), "{name} {method}");
             checked += 1;
         }
     }

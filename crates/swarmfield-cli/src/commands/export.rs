@@ -186,11 +186,7 @@ impl ResultDir {
 }
 
 fn trajectory_is_finite(t: &TimedTrajectory) -> bool {
-    t.start.is_finite()
-        && t.start_delay_s.is_finite()
-        && t.pieces
-            .iter()
-            .all(|p| p.t0.is_finite() && p.t1.is_finite() && p.p0.is_finite() && p.v0.is_finite() && p.a.is_finite())
+    t.is_finite()
 }
 
 /// Runs the command.
@@ -310,7 +306,7 @@ fn per_drone(r: &ResultDir, ext: &str, render: impl Fn(&ResultDir, usize) -> Str
 /// `x,y,z` rows, no header: the via-points of drone `i`'s timed trajectory.
 fn waypoints_csv(r: &ResultDir, i: usize) -> String {
     let mut csv = String::new();
-    for p in r.timed[i].trajectory.via_points() {
+    for p in r.timed[i].trajectory.knots().into_iter().map(|k| k.1) {
         let _ = writeln!(csv, "{}", fixed_point(p));
     }
     csv
@@ -327,10 +323,11 @@ fn qgc_plan(r: &ResultDir, i: usize, origin: Origin) -> String {
     let home = origin.to_geodetic(Vec3::new(t.start.x, t.start.y, 0.0));
     let (deg, m) = (DEGREE_DECIMALS as i32, METRE_DECIMALS as i32);
     let items: Vec<Value> = t
-        .via_points()
+        .knots()
         .iter()
+        .map(|k| k.1)
         .enumerate()
-        .map(|(k, &p)| {
+        .map(|(k, p)| {
             let (lat, lon, h) = origin.to_geodetic(p);
             let (lat, lon, rel) = (rounded(lat, deg), rounded(lon, deg), rounded(h - home.2, m));
             let hold = rounded(if k == 0 { t.start_delay_s } else { 0.0 }, m);

@@ -3,11 +3,10 @@
 
 use super::{Record, Simulation, TerminationReason, Trajectory};
 use crate::math::{Real, Vec3};
-use crate::obstacle::path_clear_of_sweeps;
 use crate::planner::EscapeEvent;
 use crate::report::{DroneReport, RunReport, SlotReport};
 use crate::shortcut::{Shortcut, shortcut};
-use crate::timing::{TimedSwarm, TimedTrajectory, TimingLimits, time_swarm};
+use crate::timing::{SwarmPaths, TimedSwarm, TimingLimits, time_swarm};
 use serde::Serialize;
 
 /// Everything a plan produced.
@@ -116,23 +115,18 @@ impl Simulation {
         }
     }
 
-    /// Times the shortened paths (those that keep their buffer) and the flown ones, and
-    /// resolves conflicts between drones ([`crate::timing`]).
+    /// Times the shortened paths and the flown ones, and resolves conflicts between drones
+    /// ([`crate::timing`]). A drone that follows a moving formation keeps its flown path: its
+    /// timing is the formation's.
     fn time_trajectories(&self, shortened: &[Shortcut]) -> TimedSwarm {
         let params = self.planner.params();
         let trajectory = self.recorder.trajectory();
-        let times: Vec<f64> = trajectory.frames.iter().map(|f| f.time_s).collect();
-        let flown: Vec<TimedTrajectory> =
-            (0..self.positions.len()).map(|i| TimedTrajectory::flown(&times, &trajectory.path(i))).collect();
+        let flown: Vec<Vec<Vec3>> = (0..self.positions.len()).map(|i| trajectory.path(i)).collect();
         let via_points: Vec<Option<Vec<Vec3>>> = (0..self.positions.len())
             .map(|i| {
                 shortened
                     .get(i)
-                    .filter(|s| {
-                        s.keeps_buffer
-                            && self.clear_of_moving_obstacles(&s.points)
-                            && !self.formation.as_ref().is_some_and(|f| f.moves_drone(i))
-                    })
+                    .filter(|_| !self.formation.as_ref().is_some_and(|f| f.moves_drone(i)))
                     .map(|s| s.points.clone())
             })
             .collect();
@@ -140,18 +134,16 @@ impl Simulation {
             safety_radius: params.safety_radius,
             max_speed: params.max_speed,
             max_accel: params.max_accel,
+            max_jerk: None,
             reach: params.influence_distance + 2.0 * params.safety_radius,
         };
-        time_swarm(&via_points, &flown, self.metrics.min_separation, limits)
-    }
-
-    /// Whether a shortened path keeps the shortcut buffer from everything the moving obstacles
-    /// sweep. Its new segments always do; a flown step inside a swept region was clear only at
-    /// the time it was flown, so such a path is not retimed: the drone keeps its flown timing.
-    fn clear_of_moving_obstacles(&self, points: &[Vec3]) -> bool {
-        let params = self.planner.params();
-        let need = params.safety_radius + params.shortcut_buffer;
-        path_clear_of_sweeps(self.planner.moving_obstacles().map(|(_, o)| o), points, need)
+        let paths = SwarmPaths {
+            shortened: &via_points,
+            flown: &flown,
+            dt_s: params.dt,
+            obstacles: self.planner.all_obstacles(),
+        };
+        time_swarm(&paths, limits)
     }
 
     /// The swarm-wide figures: sums and extremes over the drones' reports, and the metrics'

@@ -3,6 +3,7 @@
 use crate::math::Real;
 use crate::params::Method;
 use crate::sim::{Record, SimOptions, Simulation, StepClock};
+use crate::timing::PathSource;
 use crate::{PlanOutcome, Scenario};
 
 fn bundled(name: &str, method: Method) -> Scenario {
@@ -46,10 +47,13 @@ fn issue_11_reported_times_are_exact_decimals() {
         if name == "formation-route" {
             assert!(outcome.report.leader_departed_s.is_some(), "the route scene must depart");
         }
-        // The flown timed trajectories run on the same clock as the frames.
+        // The flown timed trajectories' knots are on the same clean clock as the frames.
         let timed = outcome.timed.as_ref().unwrap();
-        let end = outcome.trajectory.frames.last().unwrap().time_s;
-        assert!(timed.trajectories.iter().any(|t| t.end_time_s() == end), "{name}");
+        let flown: Vec<_> = timed.trajectories.iter().filter(|t| t.source == PathSource::Flown).collect();
+        assert!(!flown.is_empty(), "{name}");
+        for t in flown.iter().flat_map(|t| &t.pieces) {
+            assert_eq!(t.t0, (t.t0 * 20.0).round() / 20.0, "{name}: knot {}", t.t0);
+        }
     }
     assert!(noisy_products > 100, "only {noisy_products} noisy products among {checked} times");
 }

@@ -1,48 +1,70 @@
-//! Timed trajectories and swarm-safe shortcutting.
+//! Timed trajectories: smooth, within the kinematic limits, clear of every obstacle and of
+//! every other drone over continuous time.
 //!
-//! The shortcut ([`crate::shortcut`]) straightens each drone's path against the obstacles only.
-//! This module turns every drone's final path into a time-parameterised trajectory and makes
-//! sure that the swarm, flown with those timings, keeps every pair of drones at least `2 r`
-//! (twice the safety radius) apart over continuous time:
+//! Every drone's final path becomes a trajectory of polynomial pieces of degree at most 7
+//! ([`Piece`], the form a Crazyflie flies), starting and ending at rest, with continuous
+//! velocity and acceleration everywhere:
 //!
-//! 1. **Timing** ([`profile`], [`TimedTrajectory::stop_at_corners`]): each segment of the
-//!    shortened polyline is flown with the time-optimal rest-to-rest trapezoidal profile under
-//!    `max_speed` and `max_accel`, stopping at every via-point. The motion stays exactly on the
-//!    polyline, which the shortcut checked against the obstacles with its buffer, so obstacle
-//!    clearance is that of the shortened path; speed and acceleration never exceed the limits.
-//!    Corners are not rounded: a rounded corner leaves the checked polyline.
-//! 2. **Checking** ([`separation`]): on every common interval the relative motion of two drones
-//!    is quadratic in time and its closest approach is computed exactly (roots of a cubic).
-//! 3. **Resolving** ([`mod@resolve`]): conflicts are removed by delaying one drone's start, or by
-//!    putting it back on its flown trajectory (the simulation's own flight, which the metrics
-//!    checked); as a last resort the whole swarm flies its flown trajectories.
+//! 1. **Shortened paths** ([`blend`]): the shortcut's via-points flown without stopping at the
+//!    corners. Each corner is blended by a smooth turn of the velocity whose deviation from the
+//!    polyline is bounded in closed form and kept within a share of the clearance the shortcut
+//!    checked; speeds follow smooth steps within `max_speed`, `max_accel` and `max_jerk`.
+//! 2. **Flown paths** ([`smooth`]): the flight itself, as a uniform cubic B-spline through the
+//!    recorded positions with a lag common to the swarm. Its speed and acceleration are within
+//!    the limits by construction, and its timing is the flight's, so the drones keep the flight's
+//!    relative positions.
+//! 3. **Certificates** ([`certify`], [`separation`], both on Bézier control points and
+//!    de Casteljau subdivision): the limits, the clearance (`>= 0`) to every obstacle and world
+//!    surface along the whole curve, and the separation (`>= 2 r`) of every pair. Nothing is
+//!    sampled.
+//! 4. **Resolving** ([`mod@resolve`]): conflicts between drones are removed by start delays and
+//!    time stretches of shortened paths, then by the flown path, then by a finer smoothing of
+//!    the flown path. No delayed or stretched path may end later than the flown paths do.
 //!
-//! Drones without a shortened path (methods other than `full`) fly their flown trajectory.
+//! Drones without a shortened path (methods other than `full`) fly their flown path.
 
+pub mod bezier;
+pub mod blend;
+pub mod certify;
 pub mod pairs;
 mod piece;
-pub mod profile;
 pub mod resolve;
 pub mod separation;
+pub mod smooth;
 mod trajectory;
 
-pub use piece::Piece;
-pub use trajectory::{PathSource, TimedTrajectory};
+pub use piece::{COEFFS, Piece};
+pub use trajectory::{LIMIT_TOLERANCE, PathSource, TimedTrajectory};
 
 use crate::math::{Real, Vec3};
+use crate::obstacle::Obstacle;
+use crate::shortcut::segment_clearance;
+use blend::{PathLimits, along_path};
+use certify::{Clock, clear_of_obstacles, within_limits};
 use pairs::candidate_pairs;
-use resolve::{ResolveLimits, resolve};
+use resolve::{FlownLevels, ResolveLimits, resolve};
 use serde::Serialize;
+use smooth::{Flight, smoothed, spacing_for};
+
+/// Most pieces of one drone's trajectory, its start delay's rest included: what a Crazyflie
+/// holds in its trajectory memory (uav_trajectories / Crazyswarm).
+pub const MAX_PIECES: usize = 31;
+
+/// Shares of a segment's clearance that a corner blend may use, tried in turn until the
+/// trajectory is certified clear (0 stops at every corner).
+const BLEND_SHARES: [Real; 4] = [0.9, 0.5, 0.25, 0.0];
 
 /// Limits of the timed trajectories.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimingLimits {
-    /// Safety radius `r` (units): drones must stay `2 r` apart.
+    /// Safety radius `r` (units): drones keep `2 r` apart and `r` from every obstacle surface.
     pub safety_radius: Real,
     /// Speed limit (units/s).
     pub max_speed: Real,
     /// Acceleration limit (units/s^2).
     pub max_accel: Real,
+    /// Jerk limit (units/s^3), if any.
+    pub max_jerk: Option<Real>,
     /// Pairs whose trajectories never come within this distance are not measured for the
     /// reported minimum separation (units; the influence distance plus `2 r`).
     pub reach: Real,
@@ -54,6 +76,25 @@ impl TimingLimits {
     pub fn delay_step_s(&self) -> Real {
         (2.0 * self.safety_radius / self.max_speed).max(1e-3)
     }
+
+    /// The kinematic part.
+    #[must_use]
+    pub fn path_limits(&self) -> PathLimits {
+        PathLimits { max_speed: self.max_speed, max_accel: self.max_accel, max_jerk: self.max_jerk }
+    }
+}
+
+/// What the swarm flew and may fly.
+#[derive(Clone, Copy, Debug)]
+pub struct SwarmPaths<'a> {
+    /// Drone `i`'s shortened via-points (`None`: it has none, it flies its flown path).
+    pub shortened: &'a [Option<Vec<Vec3>>],
+    /// Drone `i`'s recorded positions, every `dt_s` from `t = 0`.
+    pub flown: &'a [Vec<Vec3>],
+    /// The recording step (s).
+    pub dt_s: Real,
+    /// Every obstacle and world surface.
+    pub obstacles: &'a [Obstacle],
 }
 
 /// The timed trajectories of a swarm and what it took to make them conflict-free.
@@ -61,80 +102,153 @@ impl TimingLimits {
 pub struct TimedSwarm {
     /// One trajectory per drone.
     pub trajectories: Vec<TimedTrajectory>,
-    /// Conflicting pairs among the undelayed shortened trajectories.
+    /// Conflicting pairs among the first choices (undelayed shortened paths, coarsest flown
+    /// paths).
     pub conflicts_found: usize,
-    /// Conflicting pairs left, not counting pairs of flown trajectories (the flight itself,
-    /// whose collisions the metrics count): zero after resolution.
+    /// Conflicting pairs left (zero unless the flight itself came that close).
     pub conflicts_left: usize,
-    /// Whether every drone was put back on its flown trajectory as a last resort.
+    /// Whether the work budget ran out and every drone flies its flown path.
     pub all_flown: bool,
-    /// Minimum centre distance over all pairs within reach, over continuous time (`None`: no
-    /// pair within reach).
+    /// Drones whose trajectory has no clearance certificate (only a flown path whose finest
+    /// smoothing still cuts into an obstacle: a flight that touched it).
+    pub uncertified: Vec<usize>,
+    /// Minimum centre distance over all pairs within reach, over continuous time, certified
+    /// (`None`: no pair within reach).
     pub min_separation: Option<Real>,
     /// Time until the last drone is at rest at its end (s).
     pub duration_s: Real,
 }
 
-/// Times every drone's path and resolves conflicts: `shortened[i]` is drone `i`'s shortened
-/// via-points (`None`: fly the flown path), `flown[i]` its flown trajectory, and
-/// `flight_min_separation` the flight's own minimum separation (the metrics' exact value),
-/// reported as is when no drone has a shortened path (the timed set is then the flight).
+/// The knot spacing (steps) of a drone's coarsest flown path: the fewest steps that keep it
+/// within the piece budget (its start delay's rest included), widened until the jerk limit
+/// holds.
+fn coarse_spacing(flight: &Flight, limits: &PathLimits) -> usize {
+    let mut m = spacing_for(flight, MAX_PIECES - 1, 0);
+    if limits.max_jerk.is_some() {
+        while m < flight.steps() && !within_limits(&smoothed(flight, m, m), limits) {
+            m += 1;
+        }
+    }
+    m
+}
+
+/// The smallest distance between two recorded flights at their common steps.
+fn recorded_separation(a: &[Vec3], b: &[Vec3]) -> Real {
+    a.iter().zip(b).map(|(p, q)| p.distance(*q)).fold(Real::INFINITY, Real::min)
+}
+
+/// Times every drone's path and resolves conflicts ([`crate::timing`]).
 ///
 /// ```
-/// use swarmfield::timing::{time_swarm, TimedTrajectory, TimingLimits};
+/// use swarmfield::timing::{time_swarm, SwarmPaths, TimingLimits, PathSource};
 /// use swarmfield::math::Vec3;
-/// let flown = vec![TimedTrajectory::flown(&[0.0, 5.0], &[Vec3::ZERO, Vec3::X * 5.0])];
-/// let limits = TimingLimits { safety_radius: 0.5, max_speed: 2.0, max_accel: 6.0, reach: 4.0 };
-/// let t = time_swarm(&[Some(vec![Vec3::ZERO, Vec3::X * 5.0])], &flown, None, limits);
-/// assert!((t.duration_s - (2.5 + 1.0 / 3.0)).abs() < 1e-12);
-/// assert_eq!(t.min_separation, None);
+/// // One drone that flew 5 units along x in 3 s at 20 Hz; its shortened path is the line.
+/// let flown: Vec<Vec3> = (0..=60).map(|k| Vec3::X * (5.0 * f64::from(k) / 60.0)).collect();
+/// let shortened = [Some(vec![Vec3::ZERO, Vec3::X * 5.0])];
+/// let paths = SwarmPaths { shortened: &shortened, flown: &[flown], dt_s: 0.05, obstacles: &[] };
+/// let limits = TimingLimits { safety_radius: 0.5, max_speed: 2.0, max_accel: 6.0, max_jerk: None, reach: 4.0 };
+/// let t = time_swarm(&paths, limits);
+/// assert_eq!(t.trajectories[0].source, PathSource::Shortened);
+/// assert!(t.duration_s < 3.2 && t.min_separation.is_none());
 /// ```
 #[must_use]
-pub fn time_swarm(
-    shortened: &[Option<Vec<Vec3>>],
-    flown: &[TimedTrajectory],
-    flight_min_separation: Option<Real>,
-    limits: TimingLimits,
-) -> TimedSwarm {
-    if shortened.iter().all(Option::is_none) {
-        return TimedSwarm {
-            trajectories: flown.to_vec(),
-            conflicts_found: 0,
-            conflicts_left: 0,
-            all_flown: false,
-            min_separation: flight_min_separation,
-            duration_s: flown.iter().map(TimedTrajectory::end_time_s).fold(0.0, Real::max),
-        };
-    }
-    let r = resolve(
-        shortened,
-        flown,
-        ResolveLimits {
-            min_distance: 2.0 * limits.safety_radius,
-            delay_step_s: limits.delay_step_s(),
-            max_delay_candidates: 400,
-            max_speed: limits.max_speed,
-            max_accel: limits.max_accel,
-        },
-    );
-    // An all-flown result is the flight itself, which the metrics measured exactly.
-    let min_separation = if r.trajectories.iter().all(|t| t.source == PathSource::Flown) {
-        flight_min_separation
-    } else {
-        swarm_min_separation(&r.trajectories, limits.reach)
+pub fn time_swarm(paths: &SwarmPaths<'_>, limits: TimingLimits) -> TimedSwarm {
+    let kinematics = limits.path_limits();
+    let r = limits.safety_radius;
+    let flights: Vec<Flight> = paths.flown.iter().map(|p| Flight::new(p, paths.dt_s, limits.max_accel)).collect();
+    let coarse: Vec<usize> = flights.iter().map(|f| coarse_spacing(f, &kinematics)).collect();
+    // One lag for the whole swarm keeps the flown paths' relative timing.
+    let lag = coarse.iter().copied().max().unwrap_or(1);
+    let spacing = |i: usize, level: usize| -> Option<usize> {
+        let m = (coarse[i] >> level.min(usize::BITS as usize - 1)).max(1);
+        (level == 0 || m < (coarse[i] >> (level - 1)).max(1)).then_some(m)
     };
-    let duration_s = r.trajectories.iter().map(TimedTrajectory::end_time_s).fold(0.0, Real::max);
+    let shortened: Vec<Option<TimedTrajectory>> = paths
+        .shortened
+        .iter()
+        .map(|s| s.as_deref().and_then(|points| shortened_trajectory(points, paths.obstacles, r, &kinematics)))
+        .collect();
+    // No delayed path may end later than the latest flown path or undelayed shortened one.
+    let latest_end_s = flights
+        .iter()
+        .zip(&coarse)
+        .map(|(f, &m)| smoothed(f, m, lag).end_time_s())
+        .chain(shortened.iter().flatten().map(TimedTrajectory::end_time_s))
+        .fold(0.0, Real::max);
+    let certified = |t: &TimedTrajectory| {
+        clear_of_obstacles(t, paths.obstacles, r, Clock::Timed, latest_end_s) && within_limits(t, &kinematics)
+    };
+    // The coarsest certified level of each drone's flown path (the finest when none is).
+    let first_level: Vec<(usize, bool)> = (0..flights.len())
+        .map(|i| {
+            let mut level = 0;
+            loop {
+                let Some(m) = spacing(i, level) else { return (level.saturating_sub(1), false) };
+                if certified(&smoothed(&flights[i], m, lag)) {
+                    return (level, true);
+                }
+                level += 1;
+            }
+        })
+        .collect();
+    let flown = FlownLevels::new(
+        |i, level| {
+            let (first, ok) = first_level[i];
+            let m = spacing(i, first + level)?;
+            let t = smoothed(&flights[i], m, lag);
+            // Level 0 is kept even uncertified (nothing finer is certified either); finer
+            // levels only when certified.
+            (level == 0 && !ok || certified(&t)).then_some(t)
+        },
+        |i, k| recorded_separation(&paths.flown[i], &paths.flown[k]),
+    );
+    let r_limits = ResolveLimits {
+        min_distance: 2.0 * r,
+        delay_step_s: limits.delay_step_s(),
+        max_delay_candidates: 400,
+        latest_end_s,
+    };
+    let resolution = resolve(&shortened, &flown, r_limits);
+    let uncertified: Vec<usize> = (0..flights.len())
+        .filter(|&i| {
+            let t = &resolution.trajectories[i];
+            t.source == PathSource::Flown && !first_level[i].1 && !certified(t)
+        })
+        .collect();
+    let min_separation = swarm_min_separation(&resolution.trajectories, limits.reach);
+    let duration_s = resolution.trajectories.iter().map(TimedTrajectory::end_time_s).fold(0.0, Real::max);
     TimedSwarm {
-        trajectories: r.trajectories,
-        conflicts_found: r.conflicts_found,
-        conflicts_left: r.conflicts_left,
-        all_flown: r.all_flown,
+        trajectories: resolution.trajectories,
+        conflicts_found: resolution.conflicts_found,
+        conflicts_left: resolution.conflicts_left,
+        all_flown: resolution.all_flown,
+        uncertified,
         min_separation,
         duration_s,
     }
 }
 
-/// Exact minimum centre distance over all pairs whose trajectories come within `reach`
+/// The shortened path `points` timed with blended corners: the widest blend that is certified
+/// clear of every obstacle (for any timing: moving obstacles count with all they sweep) and
+/// within the limits and the piece budget; `None` when even stopping at every corner is not.
+fn shortened_trajectory(
+    points: &[Vec3],
+    obstacles: &[Obstacle],
+    safety_radius: Real,
+    limits: &PathLimits,
+) -> Option<TimedTrajectory> {
+    let clearance: Vec<Option<Real>> =
+        points.windows(2).map(|w| segment_clearance(w[0], w[1], obstacles, safety_radius)).collect();
+    BLEND_SHARES.iter().find_map(|&share| {
+        let t = along_path(points, &clearance, *limits, share);
+        (t.pieces.len() < MAX_PIECES
+            && within_limits(&t, limits)
+            && clear_of_obstacles(&t, obstacles, safety_radius, Clock::Swept, Real::INFINITY))
+        .then_some(t)
+    })
+}
+
+/// Certified minimum centre distance over all pairs whose trajectories come within `reach`
 /// (`None` when no pair does).
 #[must_use]
 pub fn swarm_min_separation(trajectories: &[TimedTrajectory], reach: Real) -> Option<Real> {

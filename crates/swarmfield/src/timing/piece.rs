@@ -1,31 +1,41 @@
-//! One constant-acceleration piece of a timed trajectory.
+//! One polynomial piece of a timed trajectory.
 //!
-//! On `[t0, t1]` the position is `p(t) = p0 + v0 tau + 1/2 a tau^2` and the velocity
-//! `v(t) = v0 + a tau`, with `tau = t - t0` (seconds; positions in world units).
+//! On `[t0, t1]` the position is the polynomial of degree at most 7 in the local time
+//! `tau = t - t0` (seconds; positions in world units)
+//!
+//! `p(tau) = c_0 + c_1 tau + c_2 tau^2 + ... + c_7 tau^7`,
+//!
+//! with one vector coefficient `c_k` per power: exactly the form of a Crazyswarm / uav_trajectories
+//! piece (`x^0 .. x^7`, `y^0 .. y^7`, `z^0 .. z^7`), so the export writes these numbers as they are.
+//! Velocity, acceleration and jerk are the derivatives. Bounds over a piece (its box, the
+//! largest speed, the clearance) are taken on its Bernstein form ([`super::bezier`]).
 
+use super::bezier::Bezier;
 use crate::math::{Real, Vec3};
 use serde::{Deserialize, Serialize};
 
-/// Motion with constant acceleration over `[t0, t1]`.
+/// Number of coefficients of a piece (degree 7).
+pub const COEFFS: usize = 8;
+
+/// A polynomial motion over `[t0, t1]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Piece {
     /// Start time (s).
     pub t0: Real,
-    /// End time (s), `>= t0`.
+    /// End time (s), `> t0` for every piece of a trajectory.
     pub t1: Real,
-    /// Position at `t0`.
-    pub p0: Vec3,
-    /// Velocity at `t0` (units/s).
-    pub v0: Vec3,
-    /// Constant acceleration (units/s^2).
-    pub a: Vec3,
+    /// Power-basis coefficients in the local time `tau = t - t0`: `coeffs[k]` multiplies
+    /// `tau^k` (units / s^k).
+    pub coeffs: [Vec3; COEFFS],
 }
 
 impl Piece {
     /// A piece at rest at `p` over `[t0, t1]`.
     #[must_use]
     pub fn hold(p: Vec3, t0: Real, t1: Real) -> Self {
-        Self { t0, t1, p0: p, v0: Vec3::ZERO, a: Vec3::ZERO }
+        let mut coeffs = [Vec3::ZERO; COEFFS];
+        coeffs[0] = p;
+        Self { t0, t1, coeffs }
     }
 
     /// Duration (s).
@@ -34,25 +44,48 @@ impl Piece {
         self.t1 - self.t0
     }
 
+    /// The `order`-th derivative at the local time `tau` (Horner's rule; `order` 0 is the
+    /// position, 1 the velocity, 2 the acceleration, 3 the jerk).
+    #[must_use]
+    pub fn derivative_at(&self, order: usize, tau: Real) -> Vec3 {
+        let mut acc = Vec3::ZERO;
+        for k in (order..COEFFS).rev() {
+            // k! / (k - order)!: the factor the order-th derivative puts on tau^(k - order).
+            let falling: Real = (0..order).map(|j| (k - j) as Real).product();
+            acc = acc * tau + self.coeffs[k] * falling;
+        }
+        acc
+    }
+
+    fn local(&self, t: Real) -> Real {
+        (t - self.t0).clamp(0.0, self.duration().max(0.0))
+    }
+
     /// Position at time `t`, clamped to the piece's interval.
     ///
     /// ```
     /// use swarmfield::timing::Piece;
     /// use swarmfield::math::Vec3;
-    /// let p = Piece { t0: 1.0, t1: 3.0, p0: Vec3::ZERO, v0: Vec3::ZERO, a: Vec3::X };
+    /// let mut p = Piece::hold(Vec3::ZERO, 1.0, 3.0);
+    /// p.coeffs[2] = Vec3::X * 0.5; // constant acceleration 1 along x
     /// assert_eq!(p.position(3.0), Vec3::new(2.0, 0.0, 0.0));
+    /// assert_eq!(p.velocity(2.0), Vec3::X);
     /// ```
     #[must_use]
     pub fn position(&self, t: Real) -> Vec3 {
-        let tau = (t - self.t0).clamp(0.0, self.duration().max(0.0));
-        self.p0 + self.v0 * tau + self.a * (0.5 * tau * tau)
+        self.derivative_at(0, self.local(t))
     }
 
     /// Velocity at time `t`, clamped to the piece's interval.
     #[must_use]
     pub fn velocity(&self, t: Real) -> Vec3 {
-        let tau = (t - self.t0).clamp(0.0, self.duration().max(0.0));
-        self.v0 + self.a * tau
+        self.derivative_at(1, self.local(t))
+    }
+
+    /// Acceleration at time `t`, clamped to the piece's interval.
+    #[must_use]
+    pub fn acceleration(&self, t: Real) -> Vec3 {
+        self.derivative_at(2, self.local(t))
     }
 
     /// Position at the end of the piece.
@@ -67,27 +100,48 @@ impl Piece {
         Self { t0: self.t0 + dt_s, t1: self.t1 + dt_s, ..*self }
     }
 
-    /// Axis-aligned box `(min, max)` of the positions over the piece (exact: it includes the
-    /// stationary point of each coordinate).
+    /// The same path flown `factor` times slower (`factor >= 1`), with time measured from
+    /// `origin_s`: the piece covers `[origin + factor (t0 - origin), origin + factor (t1 -
+    /// origin)]`, its speed is divided by `factor`, its acceleration by `factor^2` and its jerk
+    /// by `factor^3` (`c_k -> c_k / factor^k`).
+    ///
+    /// ```
+    /// use swarmfield::timing::Piece;
+    /// use swarmfield::math::Vec3;
+    /// let mut p = Piece::hold(Vec3::ZERO, 0.0, 1.0);
+    /// p.coeffs[1] = Vec3::X * 2.0;
+    /// let slow = p.stretched(2.0, 0.0);
+    /// assert_eq!((slow.t1, slow.velocity(0.5)), (2.0, Vec3::X));
+    /// assert_eq!(slow.end_position(), p.end_position());
+    /// ```
+    #[must_use]
+    pub fn stretched(&self, factor: Real, origin_s: Real) -> Self {
+        let mut coeffs = self.coeffs;
+        let mut scale = 1.0;
+        for c in &mut coeffs {
+            *c *= scale;
+            scale /= factor;
+        }
+        Self { t0: origin_s + factor * (self.t0 - origin_s), t1: origin_s + factor * (self.t1 - origin_s), coeffs }
+    }
+
+    /// The Bernstein (Bézier) form of the position over the whole piece.
+    #[must_use]
+    pub fn bezier(&self) -> Bezier {
+        Bezier::from_power(&self.coeffs, self.duration())
+    }
+
+    /// Axis-aligned box `(min, max)` that holds every position of the piece: the box of its
+    /// Bézier control points (the curve lies in their convex hull).
     #[must_use]
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        let start = self.p0;
-        let end = self.end_position();
-        let mut lo = start.min(end);
-        let mut hi = start.max(end);
-        let d = self.duration();
-        for axis in 0..3 {
-            let (v, a) = (self.v0[axis], self.a[axis]);
-            if a != 0.0 {
-                let tau = -v / a;
-                if tau > 0.0 && tau < d {
-                    let x = self.p0[axis] + v * tau + 0.5 * a * tau * tau;
-                    lo[axis] = lo[axis].min(x);
-                    hi[axis] = hi[axis].max(x);
-                }
-            }
-        }
-        (lo, hi)
+        self.bezier().bounds()
+    }
+
+    /// Whether every coefficient and both times are finite.
+    #[must_use]
+    pub fn is_finite(&self) -> bool {
+        self.t0.is_finite() && self.t1.is_finite() && self.coeffs.iter().all(|c| c.is_finite())
     }
 }
 
@@ -95,12 +149,36 @@ impl Piece {
 mod tests {
     use super::*;
 
+    fn sample_piece() -> Piece {
+        let mut p = Piece::hold(Vec3::new(1.0, -2.0, 0.5), 0.5, 2.0);
+        p.coeffs[1] = Vec3::new(0.3, 1.0, -0.2);
+        p.coeffs[3] = Vec3::new(0.05, -0.1, 0.02);
+        p.coeffs[7] = Vec3::new(0.001, 0.002, -0.003);
+        p
+    }
+
     #[test]
-    fn bounds_include_turnaround() {
-        // Thrown up along x and falling back: the turnaround at tau = 1 reaches x = 0.5.
-        let p = Piece { t0: 0.0, t1: 2.0, p0: Vec3::ZERO, v0: Vec3::X, a: -Vec3::X };
-        let (lo, hi) = p.bounds();
-        assert_eq!(lo.x, 0.0);
-        assert!((hi.x - 0.5).abs() < 1e-15);
+    fn derivatives_match_finite_differences() {
+        let p = sample_piece();
+        let h = 1e-6;
+        for &t in &[0.6, 1.0, 1.7] {
+            let fd_v = (p.position(t + h) - p.position(t - h)) / (2.0 * h);
+            assert!(fd_v.distance(p.velocity(t)) < 1e-7, "{t}");
+            let fd_a = (p.velocity(t + h) - p.velocity(t - h)) / (2.0 * h);
+            assert!(fd_a.distance(p.acceleration(t)) < 1e-7, "{t}");
+        }
+    }
+
+    #[test]
+    fn stretching_keeps_the_path_and_scales_the_speed() {
+        let p = sample_piece();
+        let s = p.stretched(1.5, 0.2);
+        assert!((s.duration() - 1.5 * p.duration()).abs() < 1e-12);
+        for k in 0..=10 {
+            let f = f64::from(k) / 10.0;
+            let (t, ts) = (p.t0 + f * p.duration(), s.t0 + f * s.duration());
+            assert!(p.position(t).distance(s.position(ts)) < 1e-12);
+            assert!((p.velocity(t) / 1.5).distance(s.velocity(ts)) < 1e-12);
+        }
     }
 }

@@ -1,32 +1,52 @@
 //! Conflict resolution between timed trajectories.
 //!
 //! A *conflict* is a pair of drones whose centres come closer than `2 r` (twice the safety
-//! radius) at some instant ([`super::separation::min_separation`], exact in continuous time).
-//! Starting from every drone on its shortened path with no delay, the resolver repeats, for the
-//! first conflicting pair `(i, k)` in index order:
+//! radius) at some instant ([`super::separation::min_separation_below`], certified over
+//! continuous time). Each drone may fly its shortened path (blended, certified clear of the
+//! obstacles for any timing) started late by a delay `d = j * step` and slowed by a time
+//! stretch `s` in [`STRETCHES`], as long as it ends by `latest_end_s`; or its smoothed flown
+//! path at a smoothing level (level 0 is the coarsest, each level halves the knot spacing, so
+//! the curve follows the flight more closely; [`FlownLevels`]).
 //!
-//! 1. **delay**: for each of `k` and `i` still on its shortened path, the smallest start delay
-//!    `d = j * step` (`j = 1, 2, ...`, up to the time the swarm has settled) with which that
-//!    drone conflicts with no other drone; the smaller of the two is applied (`k` on a tie);
-//! 2. otherwise **flown**: the drone (`k` first, else `i`) goes back to its flown trajectory,
-//!    with the simulation's own timing and no delay.
+//! Starting with every drone on its undelayed shortened path (or its flown path at level 0
+//! when it has none), the resolver repeats, for the first conflicting pair `(i, k)` in index
+//! order:
 //!
-//! A delay is only accepted when the delayed drone is then conflict-free against all others,
-//! so each delay strictly lowers the number of conflicting pairs, and each fallback raises the
-//! number of flown drones: the loop ends. Two flown trajectories are never a conflict here: they
-//! are the simulation's own flight, which the metrics checked exactly (a collision in it is
-//! counted there). If the iteration budget is spent, every drone goes back to its flown
-//! trajectory; that is reported.
+//! 1. **time**: for each of `k` and `i` on its shortened path, the (delay, stretch) that ends
+//!    earliest and keeps that drone clear of every other drone; the one that ends earlier is
+//!    applied (`k` on a tie);
+//! 2. otherwise **flown**: the drone (`k` first, else `i`) on its shortened path goes to its
+//!    flown path;
+//! 3. if both fly their flown paths: the one (`k` first) that has a finer level takes it,
+//!    unless the recorded flight itself brought the pair within `2 r`;
+//! 4. otherwise the pair is left as it is and counted in `conflicts_left`.
+//!
+//! Each time change strictly lowers the number of conflicting pairs, each fallback raises the
+//! number of flown drones and each refinement a level, so the loop ends; a work budget of pair
+//! checks bounds it in any case (past it every drone flies its flown path, `all_flown`).
 //!
 //! A second, priority-based strategy is also tried when there was a conflict: drones in index
-//! order each take the smallest delay (from zero) that keeps them clear of all drones placed
-//! before them, or their flown path if that is clear. Of the two conflict-free results, the
-//! one with fewer drones on their flown path wins, then the one that ends earlier.
+//! order each take the earliest-ending (delay, stretch) that keeps them clear of all drones
+//! placed before them, or else the first flown level that does. Of the two results, the one
+//! with fewer conflicts left wins, then fewer drones on their flown path, then the earlier end.
+//!
+//! Trials never copy a trajectory: a delay or a stretch changes only the times of a piece, not
+//! its Bézier control points, so every trial of a path shares one preparation.
 
 use super::pairs::{box_distance, candidate_pairs};
-use super::{PathSource, TimedTrajectory, separation::min_separation_below};
+use super::separation::{Prepared, Retimed, retimed_conflict};
+use super::{PathSource, TimedTrajectory};
 use crate::math::{Real, Vec3};
-use std::collections::BTreeSet;
+use std::cell::{Cell, RefCell};
+use std::collections::{BTreeMap, BTreeSet};
+use std::rc::Rc;
+
+/// Time stretches a shortened path may be flown with (1 is its own timing).
+pub const STRETCHES: [Real; 4] = [1.0, 1.15, 1.35, 1.6];
+
+/// Pair checks each strategy may spend (a count of checks, so the limit does not depend on
+/// the machine).
+pub const WORK_BUDGET: usize = 2_000_000;
 
 /// What the resolver may do and must keep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,12 +55,58 @@ pub struct ResolveLimits {
     pub min_distance: Real,
     /// Granularity of start delays (s).
     pub delay_step_s: Real,
-    /// Most delays tried per drone and conflict.
+    /// Most (delay, stretch) trials per drone and conflict.
     pub max_delay_candidates: usize,
-    /// Speed limit (units/s) for re-timing a delayed drone.
-    pub max_speed: Real,
-    /// Acceleration limit (units/s^2).
-    pub max_accel: Real,
+    /// No delayed or stretched shortened path may end later than this (s).
+    pub latest_end_s: Real,
+}
+
+/// A trajectory with its preparation for pair checks and its box.
+#[derive(Debug)]
+struct ReadyPath {
+    path: TimedTrajectory,
+    prepared: Prepared,
+    bounds: (Vec3, Vec3),
+}
+
+type Ready = Rc<ReadyPath>;
+
+fn ready(path: TimedTrajectory) -> Ready {
+    Rc::new(ReadyPath { prepared: Prepared::new(&path), bounds: path.bounds(), path })
+}
+
+/// The flown paths at every smoothing level, built when first asked for.
+pub struct FlownLevels<'a> {
+    build: Box<dyn Fn(usize, usize) -> Option<TimedTrajectory> + 'a>,
+    flight_separation: Box<dyn Fn(usize, usize) -> Real + 'a>,
+    cache: RefCell<BTreeMap<(usize, usize), Option<Ready>>>,
+}
+
+impl<'a> FlownLevels<'a> {
+    /// `build(drone, level)` is the drone's flown path at `level` (`None` past its finest
+    /// level; level 0 must exist); `flight_separation(i, k)` the two drones' smallest distance
+    /// over the recorded flight (a pair that came within `2 r` there is not refined).
+    pub fn new(
+        build: impl Fn(usize, usize) -> Option<TimedTrajectory> + 'a,
+        flight_separation: impl Fn(usize, usize) -> Real + 'a,
+    ) -> Self {
+        Self { build: Box::new(build), flight_separation: Box::new(flight_separation), cache: RefCell::default() }
+    }
+
+    /// The drone's flown path at `level`.
+    #[must_use]
+    pub fn level(&self, drone: usize, level: usize) -> Option<TimedTrajectory> {
+        self.ready(drone, level).map(|r| r.path.clone())
+    }
+
+    fn ready(&self, drone: usize, level: usize) -> Option<Ready> {
+        if let Some(t) = self.cache.borrow().get(&(drone, level)) {
+            return t.clone();
+        }
+        let t = (self.build)(drone, level).map(ready);
+        self.cache.borrow_mut().insert((drone, level), t.clone());
+        t
+    }
 }
 
 /// The outcome of [`resolve`].
@@ -52,40 +118,81 @@ pub struct Resolution {
     pub conflicts_found: usize,
     /// Resolution steps taken.
     pub iterations: usize,
-    /// Whether every drone was put back on its flown trajectory as a last resort.
+    /// Whether the work budget ran out and every drone was put on its flown path.
     pub all_flown: bool,
-    /// Conflicting pairs left, pairs of flown trajectories not counted: zero by construction.
+    /// Conflicting pairs left.
     pub conflicts_left: usize,
 }
 
-struct State<'a> {
-    shortened: &'a [Option<Vec<Vec3>>],
-    flown: &'a [TimedTrajectory],
-    limits: ResolveLimits,
-    current: Vec<TimedTrajectory>,
-    boxes: Vec<(Vec3, Vec3)>,
-    /// Exact pair checks left to the trial searches (a deterministic work budget).
-    checks_left: std::cell::Cell<usize>,
+/// What one drone flies.
+#[derive(Clone, Debug)]
+enum Choice {
+    /// Its shortened path, delayed and stretched.
+    Shortened { base: Ready, delay_s: Real, stretch: Real, end_s: Real },
+    /// Its flown path at a level.
+    Flown { level: usize, path: Ready },
 }
 
-impl State<'_> {
-    fn conflict(&self, a: &TimedTrajectory, box_a: (Vec3, Vec3), k: usize) -> bool {
-        conflict(a, box_a, &self.current[k], self.boxes[k], self.limits.min_distance)
+/// The (delay, stretch, end) trials of a shortened path, earliest end first.
+fn trials(base: &TimedTrajectory, limits: &ResolveLimits) -> Vec<(Real, Real, Real)> {
+    let own = base.end_time_s() - base.start_delay_s;
+    let step = limits.delay_step_s.max(1e-3);
+    let mut out = Vec::new();
+    for &stretch in &STRETCHES {
+        for j in 0..=limits.max_delay_candidates {
+            let delay = j as Real * step;
+            let end = base.start_delay_s + delay + stretch * own;
+            if end > limits.latest_end_s && j > 0 {
+                break;
+            }
+            out.push((delay, stretch, end));
+        }
+    }
+    out.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.total_cmp(&b.0)));
+    out.truncate(limits.max_delay_candidates.max(1));
+    out
+}
+
+/// The drones' options and a budget of pair checks.
+struct Options<'a, 'b> {
+    shortened: Vec<Option<Ready>>,
+    flown: &'a FlownLevels<'b>,
+    limits: ResolveLimits,
+    checks_left: Cell<usize>,
+}
+
+impl Options<'_, '_> {
+    /// Whether a drone on `a` and one on `b` (with their boxes) come closer than the minimum
+    /// distance; spends one check (a spent budget counts as a conflict).
+    fn conflict(&self, (a, box_a): (&Choice, (Vec3, Vec3)), (b, box_b): (&Choice, (Vec3, Vec3))) -> bool {
+        let Some(left) = self.checks_left.get().checked_sub(1) else { return true };
+        self.checks_left.set(left);
+        let min = self.limits.min_distance;
+        box_distance(box_a, box_b) < min && retimed_conflict(a.view(), b.view(), min)
     }
 
-    /// Whether `trial` (for drone `m`) conflicts with any other drone; `first` is checked
-    /// first (the last drone that blocked), so most failing candidates cost one pair check.
-    fn any_conflict(&self, m: usize, trial: &TimedTrajectory, first: &mut usize) -> bool {
-        let spent = self.current.len();
-        if self.checks_left.get() < spent {
-            return true;
-        }
-        self.checks_left.set(self.checks_left.get() - spent);
-        let b = trial.bounds();
+    fn flown_choice(&self, m: usize, level: usize) -> Option<Choice> {
+        self.flown.ready(m, level).map(|path| Choice::Flown { level, path })
+    }
+}
+
+struct State<'o, 'a, 'b> {
+    options: &'o Options<'a, 'b>,
+    current: Vec<Choice>,
+    boxes: Vec<(Vec3, Vec3)>,
+    /// Each drone's finest flown level so far (kept when it leaves and returns).
+    level: Vec<usize>,
+}
+
+impl State<'_, '_, '_> {
+    /// Whether `trial` for drone `m` conflicts with any other drone; `first` is checked first
+    /// (the last drone that blocked), so most failing trials cost one pair check.
+    fn any_conflict(&self, m: usize, trial: &Choice, first: &mut usize) -> bool {
         let n = self.current.len();
+        let b = trial.bounds();
         let start = (*first).min(n.saturating_sub(1));
         for k in (start..n).chain(0..start) {
-            if k != m && self.conflict(trial, b, k) {
+            if k != m && self.options.conflict((trial, b), (&self.current[k], self.boxes[k])) {
                 *first = k;
                 return true;
             }
@@ -93,197 +200,218 @@ impl State<'_> {
         false
     }
 
-    fn conflicts_of(&self, m: usize, trial: &TimedTrajectory) -> Vec<usize> {
-        let b = trial.bounds();
-        (0..self.current.len()).filter(|&k| k != m && self.conflict(trial, b, k)).collect()
-    }
-
-    fn set(&mut self, m: usize, t: TimedTrajectory, conflicts: &mut BTreeSet<(usize, usize)>) {
-        self.boxes[m] = t.bounds();
-        self.current[m] = t;
+    fn set(&mut self, m: usize, c: Choice, conflicts: &mut BTreeSet<(usize, usize)>) {
+        self.boxes[m] = c.bounds();
+        if let Choice::Flown { level, .. } = c {
+            self.level[m] = self.level[m].max(level);
+        }
+        self.current[m] = c;
         conflicts.retain(|&(i, k)| i != m && k != m);
-        for k in self.conflicts_of(m, &self.current[m]) {
-            conflicts.insert((m.min(k), m.max(k)));
+        let mine = (&self.current[m], self.boxes[m]);
+        for k in (0..self.current.len()).filter(|&k| k != m) {
+            if self.options.conflict(mine, (&self.current[k], self.boxes[k])) {
+                conflicts.insert((m.min(k), m.max(k)));
+            }
         }
     }
 
-    fn smallest_delay(&self, m: usize, partner: usize, horizon: Real) -> Option<(Real, TimedTrajectory)> {
-        let points = self.shortened[m].as_ref()?;
-        if self.current[m].source != PathSource::Shortened {
+    /// The earliest-ending (delay, stretch) of `m`'s shortened path clear of every other drone.
+    fn earliest_clear(&self, m: usize, partner: usize) -> Option<Choice> {
+        let base = self.options.shortened[m].as_ref()?;
+        if !matches!(self.current[m], Choice::Shortened { .. }) {
             return None;
         }
-        let step = self.limits.delay_step_s.max(horizon / self.limits.max_delay_candidates.max(1) as Real);
-        let count = ((horizon / step).ceil() as usize + 1).min(self.limits.max_delay_candidates.max(1));
         let mut blocker = partner;
-        (1..=count).map(|j| j as Real * step).find_map(|delay| {
-            let trial = TimedTrajectory::stop_at_corners(points, delay, self.limits.max_speed, self.limits.max_accel);
-            (!self.any_conflict(m, &trial, &mut blocker)).then_some((delay, trial))
+        trials(&base.path, &self.options.limits).into_iter().find_map(|(delay_s, stretch, end_s)| {
+            let trial = Choice::Shortened { base: Rc::clone(base), delay_s, stretch, end_s };
+            (!self.any_conflict(m, &trial, &mut blocker)).then_some(trial)
         })
     }
 }
 
-/// Resolves conflicts between the shortened paths (`None`: that drone has none and flies its
-/// flown trajectory) given every drone's flown trajectory.
+impl Choice {
+    fn view(&self) -> Retimed<'_> {
+        match self {
+            Self::Shortened { base, delay_s, stretch, .. } => {
+                Retimed { prepared: &base.prepared, delay_s: *delay_s, stretch: *stretch }
+            }
+            Self::Flown { path, .. } => Retimed::own(&path.prepared),
+        }
+    }
+
+    /// The box of every position (a retiming does not move it).
+    fn bounds(&self) -> (Vec3, Vec3) {
+        match self {
+            Self::Shortened { base, .. } => base.bounds,
+            Self::Flown { path, .. } => path.bounds,
+        }
+    }
+
+    fn end_s(&self) -> Real {
+        match self {
+            Self::Shortened { end_s, .. } => *end_s,
+            Self::Flown { path, .. } => path.path.end_time_s(),
+        }
+    }
+
+    fn trajectory(&self) -> TimedTrajectory {
+        match self {
+            Self::Shortened { base, delay_s, stretch, .. } => {
+                let t = if *stretch == 1.0 { base.path.clone() } else { base.path.stretched(*stretch) };
+                if *delay_s == 0.0 { t } else { t.delayed(*delay_s) }
+            }
+            Self::Flown { path, .. } => path.path.clone(),
+        }
+    }
+}
+
+/// Resolves conflicts: `shortened[i]` is drone `i`'s certified shortened trajectory at its own
+/// timing (`None`: it has none), `flown` every drone's flown paths.
 ///
 /// ```
-/// use swarmfield::timing::{TimedTrajectory, resolve::{resolve, ResolveLimits}};
+/// use swarmfield::timing::{blend::{along_path, PathLimits}, resolve::{resolve, FlownLevels, ResolveLimits}};
 /// use swarmfield::math::Vec3;
+/// let limits = PathLimits { max_speed: 2.0, max_accel: 6.0, max_jerk: None };
 /// // Two drones whose straight paths cross at the same instant.
-/// let shortened = vec![
-///     Some(vec![Vec3::new(-5.0, 0.0, 0.0), Vec3::new(5.0, 0.0, 0.0)]),
-///     Some(vec![Vec3::new(0.0, -5.0, 0.0), Vec3::new(0.0, 5.0, 0.0)]),
-/// ];
-/// let flown: Vec<TimedTrajectory> = shortened.iter()
-///     .map(|p| TimedTrajectory::stop_at_corners(p.as_ref().unwrap(), 0.0, 2.0, 6.0))
-///     .collect();
-/// let limits = ResolveLimits { min_distance: 1.0, delay_step_s: 0.5, max_delay_candidates: 100, max_speed: 2.0, max_accel: 6.0 };
-/// let r = resolve(&shortened, &flown, limits);
-/// assert_eq!(r.conflicts_found, 1);
-/// assert_eq!(r.conflicts_left, 0);
-/// assert!(r.trajectories[1].start_delay_s > 0.0);
+/// let paths = [[Vec3::new(-5.0, 0.0, 0.0), Vec3::new(5.0, 0.0, 0.0)], [Vec3::new(0.0, -5.0, 0.0), Vec3::new(0.0, 5.0, 0.0)]];
+/// let shortened: Vec<_> = paths.iter().map(|p| Some(along_path(p, &[None], limits, 1.0))).collect();
+/// let flown = FlownLevels::new(|i, level| (level == 0).then(|| along_path(&paths[i], &[None], limits, 1.0)), |_, _| 10.0);
+/// let r = resolve(&shortened, &flown, ResolveLimits { min_distance: 1.0, delay_step_s: 0.5, max_delay_candidates: 100, latest_end_s: 20.0 });
+/// assert_eq!((r.conflicts_found, r.conflicts_left), (1, 0));
+/// let (a, b) = (&r.trajectories[0], &r.trajectories[1]);
+/// assert!(b.start_delay_s > 0.0 || b.end_time_s() > a.end_time_s(), "one of them waits or slows down");
 /// ```
 #[must_use]
-pub fn resolve(shortened: &[Option<Vec<Vec3>>], flown: &[TimedTrajectory], limits: ResolveLimits) -> Resolution {
-    let current: Vec<TimedTrajectory> = shortened
-        .iter()
-        .zip(flown)
-        .map(|(s, f)| match s {
-            Some(points) => TimedTrajectory::stop_at_corners(points, 0.0, limits.max_speed, limits.max_accel),
-            None => f.clone(),
-        })
-        .collect();
-    let boxes: Vec<(Vec3, Vec3)> = current.iter().map(TimedTrajectory::bounds).collect();
-    let checks_left = std::cell::Cell::new(WORK_BUDGET);
-    let mut state = State { shortened, flown, limits, current, boxes, checks_left };
+pub fn resolve(shortened: &[Option<TimedTrajectory>], flown: &FlownLevels<'_>, limits: ResolveLimits) -> Resolution {
+    let n = shortened.len();
+    let options = Options {
+        shortened: shortened.iter().map(|s| s.clone().map(ready)).collect(),
+        flown,
+        limits,
+        checks_left: Cell::new(WORK_BUDGET),
+    };
+    let initial = |m: usize| -> Choice {
+        match &options.shortened[m] {
+            Some(r) => Choice::Shortened { base: Rc::clone(r), delay_s: 0.0, stretch: 1.0, end_s: r.path.end_time_s() },
+            None => options.flown_choice(m, 0).unwrap_or_else(|| Choice::Flown {
+                level: 0,
+                path: ready(TimedTrajectory::at_rest(PathSource::Flown, Vec3::ZERO)),
+            }),
+        }
+    };
+    let current: Vec<Choice> = (0..n).map(initial).collect();
+    let boxes: Vec<(Vec3, Vec3)> = current.iter().map(Choice::bounds).collect();
+    let mut state = State { options: &options, current, boxes, level: vec![0; n] };
     let mut conflicts: BTreeSet<(usize, usize)> = candidate_pairs(&state.boxes, limits.min_distance)
         .into_iter()
-        .filter(|&(i, k)| {
-            conflict(&state.current[i], state.boxes[i], &state.current[k], state.boxes[k], limits.min_distance)
-        })
+        .filter(|&(i, k)| options.conflict((&state.current[i], state.boxes[i]), (&state.current[k], state.boxes[k])))
         .collect();
     let conflicts_found = conflicts.len();
-    let n = state.current.len();
-    let budget = (n * n + 16).min(100_000);
+    let mut unresolvable: BTreeSet<(usize, usize)> = BTreeSet::new();
+    let budget = (4 * n * n + 16).min(200_000);
     let mut iterations = 0;
     let mut stuck = false;
-    while let Some(&(i, k)) = conflicts.first() {
-        if iterations >= budget || state.checks_left.get() < n {
+    while let Some(&(i, k)) = conflicts.iter().find(|p| !unresolvable.contains(p)) {
+        if iterations >= budget || options.checks_left.get() == 0 {
             stuck = true;
             break;
         }
         iterations += 1;
-        let horizon = state.current.iter().map(TimedTrajectory::end_time_s).fold(0.0, Real::max);
-        let options =
-            [(k, i), (i, k)].map(|(m, other)| state.smallest_delay(m, other, horizon).map(|(d, t)| (d, m, t)));
-        let best = options.into_iter().flatten().min_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((_, m, trial)) = best {
-            state.set(m, trial, &mut conflicts);
+        let timed = [(k, i), (i, k)].map(|(m, other)| state.earliest_clear(m, other).map(|c| (m, c)));
+        if let Some((m, c)) = timed.into_iter().flatten().min_by(|a, b| a.1.end_s().total_cmp(&b.1.end_s())) {
+            state.set(m, c, &mut conflicts);
             continue;
         }
-        let Some(m) = [k, i].into_iter().find(|&m| state.current[m].source == PathSource::Shortened) else {
-            stuck = true;
-            break;
-        };
-        let f = state.flown[m].clone();
-        state.set(m, f, &mut conflicts);
+        if let Some(m) = [k, i].into_iter().find(|&m| matches!(state.current[m], Choice::Shortened { .. }))
+            && let Some(c) = options.flown_choice(m, state.level[m])
+        {
+            state.set(m, c, &mut conflicts);
+            continue;
+        }
+        let refinable = (flown.flight_separation)(i, k) >= limits.min_distance;
+        let finer = [k, i].into_iter().find_map(|m| options.flown_choice(m, state.level[m] + 1).map(|c| (m, c)));
+        match finer {
+            Some((m, c)) if refinable => state.set(m, c, &mut conflicts),
+            _ => {
+                unresolvable.insert((i, k));
+            }
+        }
     }
     let mut all_flown = false;
     if stuck {
         all_flown = true;
+        options.checks_left.set(usize::MAX);
         for m in 0..n {
-            if state.current[m].source != PathSource::Flown {
-                let f = state.flown[m].clone();
-                state.set(m, f, &mut conflicts);
+            if matches!(state.current[m], Choice::Shortened { .. })
+                && let Some(c) = options.flown_choice(m, state.level[m])
+            {
+                state.set(m, c, &mut conflicts);
             }
         }
     }
-    let mut trajectories = state.current;
-    if conflicts_found > 0
-        && let Some(seq) = sequential(shortened, flown, limits)
-        && cost(&seq) < cost(&trajectories)
-    {
-        trajectories = seq;
-        all_flown = false;
-        conflicts.clear();
-    }
-    Resolution { trajectories, conflicts_found, iterations, all_flown, conflicts_left: conflicts.len() }
-}
-
-/// Whether two trajectories come closer than `min_distance`. Two flown trajectories are the
-/// simulation's own flight, whose separation the metrics measured exactly: they are never a
-/// conflict to resolve here (a collision in the flight is reported as one).
-fn conflict(
-    a: &TimedTrajectory,
-    box_a: (Vec3, Vec3),
-    b: &TimedTrajectory,
-    box_b: (Vec3, Vec3),
-    min_distance: Real,
-) -> bool {
-    !(a.source == PathSource::Flown && b.source == PathSource::Flown)
-        && box_distance(box_a, box_b) < min_distance
-        && min_separation_below(a, b, min_distance).is_some()
-}
-
-/// Pair checks each strategy may spend on trial trajectories (counted as drones examined per
-/// trial, so the limit does not depend on timing or threads). Past it the iterative strategy
-/// falls back to the flown trajectories and the priority strategy gives up.
-pub const WORK_BUDGET: usize = 4_000_000;
-
-/// Ranks resolutions: fewer drones on their flown path first, then an earlier end.
-fn cost(trajectories: &[TimedTrajectory]) -> (usize, Real) {
-    let flown = trajectories.iter().filter(|t| t.source == PathSource::Flown).count();
-    (flown, trajectories.iter().map(TimedTrajectory::end_time_s).fold(0.0, Real::max))
-}
-
-/// The second strategy, by priority: drones in index order, each with the smallest start delay
-/// (`0, step, 2 step, ...`) that keeps it clear of every drone before it, or on its flown path
-/// when that is clear of them. Pairs are checked when their later drone is placed and the
-/// earlier one never changes afterwards, so the result is conflict-free. `None` when some
-/// drone can be placed neither way.
-fn sequential(
-    shortened: &[Option<Vec<Vec3>>],
-    flown: &[TimedTrajectory],
-    limits: ResolveLimits,
-) -> Option<Vec<TimedTrajectory>> {
-    let mut placed: Vec<TimedTrajectory> = Vec::with_capacity(flown.len());
-    let mut boxes: Vec<(Vec3, Vec3)> = Vec::with_capacity(flown.len());
-    let mut blocker = 0;
-    let mut checks_left = WORK_BUDGET;
-    let mut clear = |t: &TimedTrajectory, placed: &[TimedTrajectory], boxes: &[(Vec3, Vec3)]| {
-        if checks_left < placed.len() {
-            return None;
+    let mut best: (Vec<Choice>, usize, bool) = (state.current, conflicts.len(), all_flown);
+    if conflicts_found > 0 {
+        options.checks_left.set(WORK_BUDGET);
+        if let Some(seq) = sequential(&options)
+            && (0, cost(&seq)) < (best.1, cost(&best.0))
+        {
+            best = (seq, 0, false);
         }
-        checks_left -= placed.len();
-        let b = t.bounds();
+    }
+    let trajectories = best.0.iter().map(Choice::trajectory).collect();
+    Resolution { trajectories, conflicts_found, iterations, all_flown: best.2, conflicts_left: best.1 }
+}
+
+/// Ranks conflict-free resolutions: fewer drones on their flown path first, then an earlier end.
+fn cost(choices: &[Choice]) -> (usize, Real) {
+    let flown = choices.iter().filter(|c| matches!(c, Choice::Flown { .. })).count();
+    (flown, choices.iter().map(Choice::end_s).fold(0.0, Real::max))
+}
+
+/// The second strategy, by priority: drones in index order, each with the earliest-ending
+/// (delay, stretch) that keeps it clear of every drone before it, or the first flown level
+/// that does. Pairs are checked when their later drone is placed and the earlier one never
+/// changes afterwards, so the result is conflict-free. `None` when some drone can be placed
+/// neither way, or the work budget runs out.
+fn sequential(options: &Options<'_, '_>) -> Option<Vec<Choice>> {
+    let n = options.shortened.len();
+    let mut placed: Vec<Choice> = Vec::with_capacity(n);
+    let mut boxes: Vec<(Vec3, Vec3)> = Vec::with_capacity(n);
+    let mut blocker = 0;
+    let mut clear = |c: &Choice, placed: &[Choice], boxes: &[(Vec3, Vec3)]| {
+        let b = c.bounds();
         let start = blocker.min(placed.len().saturating_sub(1));
         for k in (start..placed.len()).chain(0..start) {
-            if conflict(t, b, &placed[k], boxes[k], limits.min_distance) {
+            if options.checks_left.get() == 0 {
+                return None;
+            }
+            if options.conflict((c, b), (&placed[k], boxes[k])) {
                 blocker = k;
                 return Some(false);
             }
         }
         Some(true)
     };
-    for (points, own_flown) in shortened.iter().zip(flown) {
-        let horizon = placed.iter().map(TimedTrajectory::end_time_s).fold(0.0, Real::max);
-        let max = limits.max_delay_candidates.max(1);
-        let step = limits.delay_step_s.max(horizon / max as Real);
-        let count = ((horizon / step).ceil() as usize + 1).min(max);
+    for m in 0..n {
         let mut chosen = None;
-        if let Some(p) = points {
-            for j in 0..=count {
-                let t = TimedTrajectory::stop_at_corners(p, j as Real * step, limits.max_speed, limits.max_accel);
-                if clear(&t, &placed, &boxes)? {
-                    chosen = Some(t);
+        if let Some(base) = &options.shortened[m] {
+            for (delay_s, stretch, end_s) in trials(&base.path, &options.limits) {
+                let c = Choice::Shortened { base: Rc::clone(base), delay_s, stretch, end_s };
+                if clear(&c, &placed, &boxes)? {
+                    chosen = Some(c);
                     break;
                 }
             }
         }
-        let chosen = match chosen {
-            Some(t) => t,
-            None if clear(own_flown, &placed, &boxes)? => own_flown.clone(),
-            None => return None,
-        };
+        let mut level = 0;
+        while chosen.is_none() {
+            let c = options.flown_choice(m, level)?;
+            if clear(&c, &placed, &boxes)? {
+                chosen = Some(c);
+            }
+            level += 1;
+        }
+        let chosen = chosen?;
         boxes.push(chosen.bounds());
         placed.push(chosen);
     }

@@ -1,119 +1,130 @@
-//! Exact closest approach of two timed trajectories over continuous time.
+//! Closest approach of two timed trajectories over continuous time, certified.
 //!
-//! Both trajectories are piecewise quadratic in time. On every interval between consecutive
-//! breakpoints of either one, the offset `q(tau) = p + v tau + 1/2 a tau^2` (relative position,
-//! velocity and acceleration at the interval's start) is a quadratic, and the squared distance
-//! `f = |q|^2` is a quartic whose derivative is the cubic
-//!
-//! `f'/2 = q . q' = 1/2 (a.a) tau^3 + 3/2 (a.v) tau^2 + (v.v + p.a) tau + p.v`.
-//!
-//! The minimum of `f` on `[0, T]` is at an end or at a root of that cubic. The roots are found
-//! by splitting `[0, T]` at the cubic's own stationary points (roots of a quadratic) into
-//! monotone pieces and bisecting each piece that changes sign to machine precision; `f` is
-//! evaluated at every candidate. Nothing is sampled, so no approach between samples is missed.
+//! Both trajectories are piecewise polynomial (degree at most 7) with rests before and after.
+//! On every interval between consecutive breakpoints of either one, the offset
+//! `q(t) = p_a(t) - p_b(t)` is one polynomial; its Bézier form over that interval (each piece
+//! cut to the interval by de Casteljau's algorithm, the lower degree elevated) bounds it:
+//! `min |q| >= dist(0, chord) - deviation` ([`super::bezier`]). Intervals whose bound is not
+//! below the best distance found so far (or the cutoff) are skipped; the others are split until
+//! the bound is within [`TOLERANCE`] of a distance actually reached. The value returned is that
+//! certified lower bound: never above the true minimum, and at most `1e-9` below it. Nothing is
+//! sampled, so no approach between samples is missed.
 
+use super::bezier::Bezier;
 use super::{Piece, TimedTrajectory};
 use crate::math::{Real, Vec3};
 
-/// Minimum of `|p + v tau + 1/2 a tau^2|` over `tau` in `[0, duration]`, and the `tau` where
-/// it is reached.
+/// Gap between the certified lower bound and a distance actually reached (world units).
+pub const TOLERANCE: Real = 1e-9;
+
+/// One piece of a trajectory with its Bézier form and box, for pair checks.
+#[derive(Clone, Copy, Debug)]
+struct Stretch {
+    t0: Real,
+    t1: Real,
+    curve: Bezier,
+    lo: Vec3,
+    hi: Vec3,
+}
+
+impl Stretch {
+    fn new(t0: Real, t1: Real, curve: Bezier) -> Self {
+        let (lo, hi) = curve.bounds();
+        Self { t0, t1, curve, lo, hi }
+    }
+}
+
+/// A trajectory prepared for pair checks: its pieces' Bézier forms, computed once. Retiming it
+/// (a delay, a time stretch) changes only the times, never the control points, so one
+/// preparation serves every trial timing of a path ([`Retimed`]).
+#[derive(Clone, Debug)]
+pub(crate) struct Prepared {
+    pieces: Vec<Stretch>,
+    start: Stretch,
+    end: Stretch,
+    origin: Real,
+    last: Real,
+}
+
+impl Prepared {
+    pub(crate) fn new(t: &TimedTrajectory) -> Self {
+        let pieces: Vec<Stretch> = t.pieces.iter().map(|p: &Piece| Stretch::new(p.t0, p.t1, p.bezier())).collect();
+        let first = t.pieces.first().map_or(t.start_delay_s, |p| p.t0);
+        let last = t.end_time_s();
+        Self {
+            pieces,
+            start: Stretch::new(Real::NEG_INFINITY, first, Bezier::constant(t.start)),
+            end: Stretch::new(last, Real::INFINITY, Bezier::constant(t.end())),
+            origin: t.start_delay_s,
+            last,
+        }
+    }
+}
+
+/// A prepared trajectory flown `stretch` times slower from its start and started `delay_s`
+/// later: base time `t` becomes `origin + stretch (t - origin) + delay_s`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Retimed<'a> {
+    pub(crate) prepared: &'a Prepared,
+    pub(crate) delay_s: Real,
+    pub(crate) stretch: Real,
+}
+
+impl<'a> Retimed<'a> {
+    /// The prepared trajectory at its own timing.
+    pub(crate) fn own(prepared: &'a Prepared) -> Self {
+        Self { prepared, delay_s: 0.0, stretch: 1.0 }
+    }
+
+    fn time(&self, t: Real) -> Real {
+        if t.is_infinite() {
+            t
+        } else {
+            self.prepared.origin + self.stretch * (t - self.prepared.origin) + self.delay_s
+        }
+    }
+
+    /// Segment `k`: 0 the rest at the start, then the pieces, then the rest at the end.
+    fn segment(&self, k: usize) -> (Real, Real, &'a Stretch) {
+        let p = self.prepared;
+        let s = if k == 0 { &p.start } else { p.pieces.get(k - 1).unwrap_or(&p.end) };
+        (self.time(s.t0), self.time(s.t1), s)
+    }
+
+    fn segments(&self) -> usize {
+        self.prepared.pieces.len() + 2
+    }
+
+    fn end_time(&self) -> Real {
+        self.time(self.prepared.last)
+    }
+}
+
+/// The curve of segment `s` (over `[t0, t1]`) cut to `[from, to]`.
+fn cut(s: &Stretch, t0: Real, t1: Real, from: Real, to: Real) -> Bezier {
+    if s.curve.degree == 0 {
+        return s.curve;
+    }
+    let span = t1 - t0;
+    s.curve.sub(((from - t0) / span).clamp(0.0, 1.0), ((to - t0) / span).clamp(0.0, 1.0))
+}
+
+fn box_gap(a: &Stretch, b: &Stretch) -> Real {
+    (b.lo - a.hi).max(a.lo - b.hi).max(Vec3::ZERO).length()
+}
+
+/// Minimum centre distance between two drones over all time, and a time it occurs.
 ///
 /// ```
-/// use swarmfield::timing::separation::quadratic_closest_approach;
+/// use swarmfield::timing::{blend::{along_path, PathLimits}, separation::min_separation};
 /// use swarmfield::math::Vec3;
-/// // Passing at distance 1 at tau = 2.
-/// let (d, tau) = quadratic_closest_approach(Vec3::new(-2.0, 1.0, 0.0), Vec3::X, Vec3::ZERO, 5.0);
-/// assert!((d - 1.0).abs() < 1e-12 && (tau - 2.0).abs() < 1e-9);
-/// ```
-#[must_use]
-pub fn quadratic_closest_approach(p: Vec3, v: Vec3, a: Vec3, duration: Real) -> (Real, Real) {
-    let at = |tau: Real| (p + v * tau + a * (0.5 * tau * tau)).length();
-    let end = duration.max(0.0);
-    let mut best = (at(0.0), 0.0);
-    let mut consider = |tau: Real| {
-        if tau.is_finite() && (0.0..=end).contains(&tau) {
-            let d = at(tau);
-            if d < best.0 {
-                best = (d, tau);
-            }
-        }
-    };
-    consider(end);
-    let c3 = 0.5 * a.dot(a);
-    let c2 = 1.5 * a.dot(v);
-    let c1 = v.dot(v) + p.dot(a);
-    let c0 = p.dot(v);
-    let g = |tau: Real| ((c3 * tau + c2) * tau + c1) * tau + c0;
-    // Stationary points of g: 3 c3 tau^2 + 2 c2 tau + c1 = 0.
-    let mut knots = vec![0.0, end];
-    for r in quadratic_roots(3.0 * c3, 2.0 * c2, c1) {
-        if r > 0.0 && r < end {
-            knots.push(r);
-        }
-    }
-    knots.sort_by(Real::total_cmp);
-    for &k in &knots {
-        consider(k);
-    }
-    for w in knots.windows(2) {
-        let (mut lo, mut hi) = (w[0], w[1]);
-        let (g_lo, g_hi) = (g(lo), g(hi));
-        if g_lo == 0.0 || g_hi == 0.0 || (g_lo < 0.0) == (g_hi < 0.0) {
-            continue;
-        }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if (g(mid) < 0.0) == (g_lo < 0.0) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        consider(lo);
-        consider(hi);
-    }
-    best
-}
-
-/// Real roots of `a x^2 + b x + c` (degenerate cases included; none when all are zero).
-fn quadratic_roots(a: Real, b: Real, c: Real) -> Vec<Real> {
-    if a == 0.0 {
-        return if b == 0.0 { Vec::new() } else { vec![-c / b] };
-    }
-    let disc = b * b - 4.0 * a * c;
-    if disc < 0.0 {
-        return Vec::new();
-    }
-    // Numerically stable form.
-    let q = -0.5 * (b + b.signum() * disc.sqrt());
-    if q == 0.0 { vec![0.0] } else { vec![q / a, c / q] }
-}
-
-/// The pieces of `t` over `[from, to]`, holds included.
-fn pieces_with_holds(t: &TimedTrajectory, horizon: Real) -> Vec<Piece> {
-    let mut out = Vec::with_capacity(t.pieces.len() + 2);
-    let first = t.pieces.first().map_or(horizon, |p| p.t0);
-    out.push(Piece::hold(t.start, 0.0_f64.min(first), first));
-    out.extend(t.pieces.iter().copied());
-    let end = t.end_time_s().max(first);
-    out.push(Piece::hold(t.end(), end, horizon.max(end)));
-    out
-}
-
-/// Minimum centre distance between two drones over all time, and the time it occurs.
-///
-/// ```
-/// use swarmfield::timing::{TimedTrajectory, separation::min_separation};
-/// use swarmfield::math::Vec3;
+/// let limits = PathLimits { max_speed: 2.0, max_accel: 6.0, max_jerk: None };
 /// // Two drones swapping places on a line meet in the middle.
-/// let a = TimedTrajectory::stop_at_corners(&[Vec3::ZERO, Vec3::X * 4.0], 0.0, 2.0, 6.0);
-/// let b = TimedTrajectory::stop_at_corners(&[Vec3::X * 4.0, Vec3::ZERO], 0.0, 2.0, 6.0);
+/// let a = along_path(&[Vec3::ZERO, Vec3::X * 4.0], &[None], limits, 1.0);
+/// let b = along_path(&[Vec3::X * 4.0, Vec3::ZERO], &[None], limits, 1.0);
 /// let (d, t) = min_separation(&a, &b);
-/// assert!(d < 1e-9);
-/// assert!((t - a.end_time_s() / 2.0).abs() < 1e-6);
+/// assert!(d < 1e-8);
+/// assert!((t - a.end_time_s() / 2.0).abs() < 1e-3);
 /// ```
 #[must_use]
 pub fn min_separation(a: &TimedTrajectory, b: &TimedTrajectory) -> (Real, Real) {
@@ -121,52 +132,85 @@ pub fn min_separation(a: &TimedTrajectory, b: &TimedTrajectory) -> (Real, Real) 
 }
 
 /// Like [`min_separation`], but only distances below `cutoff` matter: `None` when the drones
-/// never come closer than `cutoff`. An interval whose distance is provably at least the
-/// current bound (`|p| - |v| T - 1/2 |a| T^2`) is skipped without solving the cubic, which
-/// makes long flown trajectories of distant drones cheap.
+/// provably never come closer than `cutoff`. Piece pairs whose bounding boxes are at least the
+/// current best (or the cutoff) apart are skipped without cutting their curves.
 ///
 /// ```
-/// use swarmfield::timing::{TimedTrajectory, separation::min_separation_below};
+/// use swarmfield::timing::{blend::{along_path, PathLimits}, separation::min_separation_below};
 /// use swarmfield::math::Vec3;
-/// let a = TimedTrajectory::stop_at_corners(&[Vec3::ZERO, Vec3::X * 4.0], 0.0, 2.0, 6.0);
-/// let b = TimedTrajectory::stop_at_corners(&[Vec3::Y * 3.0, Vec3::new(4.0, 3.0, 0.0)], 0.0, 2.0, 6.0);
+/// let limits = PathLimits { max_speed: 2.0, max_accel: 6.0, max_jerk: None };
+/// let a = along_path(&[Vec3::ZERO, Vec3::X * 4.0], &[None], limits, 1.0);
+/// let b = along_path(&[Vec3::Y * 3.0, Vec3::new(4.0, 3.0, 0.0)], &[None], limits, 1.0);
 /// assert_eq!(min_separation_below(&a, &b, 1.0), None);
-/// assert!((min_separation_below(&a, &b, 5.0).unwrap().0 - 3.0).abs() < 1e-12);
+/// assert!((min_separation_below(&a, &b, 5.0).unwrap().0 - 3.0).abs() < 1e-9);
 /// ```
 #[must_use]
 pub fn min_separation_below(a: &TimedTrajectory, b: &TimedTrajectory, cutoff: Real) -> Option<(Real, Real)> {
-    let horizon = a.end_time_s().max(b.end_time_s());
-    let pa = pieces_with_holds(a, horizon);
-    let pb = pieces_with_holds(b, horizon);
-    let mut t = pa[0].t0.min(pb[0].t0);
+    let (pa, pb) = (Prepared::new(a), Prepared::new(b));
+    retimed_separation_below(Retimed::own(&pa), Retimed::own(&pb), cutoff)
+}
+
+/// Whether two prepared, retimed trajectories ever come closer than `min` (certified: `false`
+/// means they never do; `true` that they do, or come within [`TOLERANCE`] of it).
+pub(crate) fn retimed_conflict(a: Retimed<'_>, b: Retimed<'_>, min: Real) -> bool {
+    closest_below(a, b, min, true).is_some()
+}
+
+/// [`min_separation_below`] on prepared, retimed trajectories.
+pub(crate) fn retimed_separation_below(a: Retimed<'_>, b: Retimed<'_>, cutoff: Real) -> Option<(Real, Real)> {
+    closest_below(a, b, cutoff, false)
+}
+
+/// The closest approach below `cutoff`; with `decide`, the first approach found below it.
+fn closest_below(a: Retimed<'_>, b: Retimed<'_>, cutoff: Real, decide: bool) -> Option<(Real, Real)> {
+    let stop_below = if decide { cutoff } else { Real::NEG_INFINITY };
+    let horizon = a.end_time().max(b.end_time());
     let (mut i, mut j) = (0, 0);
-    let mut best = (a.position(t).distance(b.position(t)), t);
-    while i < pa.len() && j < pb.len() {
-        let (x, y) = (pa[i], pb[j]);
-        let t_end = x.t1.min(y.t1);
+    // Start at t = 0 (both trajectories start at rest at t >= 0).
+    let mut t = 0.0;
+    while i + 1 < a.segments() && a.segment(i).1 <= t {
+        i += 1;
+    }
+    while j + 1 < b.segments() && b.segment(j).1 <= t {
+        j += 1;
+    }
+    let at = |v: Retimed<'_>, k: usize, time: Real| {
+        let (t0, t1, s) = v.segment(k);
+        if s.curve.degree == 0 { s.curve.points[0] } else { s.curve.eval(((time - t0) / (t1 - t0)).clamp(0.0, 1.0)) }
+    };
+    let mut best = (at(a, i, t).distance(at(b, j, t)), t);
+    while t < horizon {
+        let (xa0, xa1, x) = a.segment(i);
+        let (yb0, yb1, y) = b.segment(j);
+        let t_end = xa1.min(yb1).min(horizon);
         if t_end > t {
-            let p = x.position(t) - y.position(t);
-            let v = x.velocity(t) - y.velocity(t);
-            let acc = x.a - y.a;
-            let span = t_end - t;
-            let lower = p.length() - v.length() * span - 0.5 * acc.length() * span * span;
-            if lower < best.0.min(cutoff) {
-                let (d, tau) = quadratic_closest_approach(p, v, acc, span);
-                if d < best.0 {
-                    best = (d, t + tau);
+            let target = best.0.min(cutoff);
+            if box_gap(x, y) < target {
+                let q = cut(x, xa0, xa1, t, t_end).minus(&cut(y, yb0, yb1, t, t_end));
+                if q.min_norm_lower_bound() < target
+                    && let Some((d, s)) = q.min_norm_until(target, TOLERANCE, stop_below)
+                    && d < best.0
+                {
+                    best = (d, t + s * (t_end - t));
+                    if best.0 < stop_below {
+                        return Some(best);
+                    }
                 }
             }
             t = t_end;
         }
-        if x.t1 <= t {
+        if xa1 <= t && i + 1 < a.segments() {
             i += 1;
         }
-        if y.t1 <= t {
+        if yb1 <= t && j + 1 < b.segments() {
             j += 1;
+        }
+        if xa1 > t && yb1 > t && t_end <= t {
+            break;
         }
     }
     // Both at rest at their ends afterwards.
-    let d_end = a.end().distance(b.end());
+    let d_end = a.prepared.end.curve.points[0].distance(b.prepared.end.curve.points[0]);
     if d_end < best.0 {
         best = (d_end, horizon);
     }
@@ -176,39 +220,37 @@ pub fn min_separation_below(a: &TimedTrajectory, b: &TimedTrajectory, cutoff: Re
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::timing::blend::{PathLimits, along_path};
     use proptest::prelude::*;
+
+    const LIMITS: PathLimits = PathLimits { max_speed: 2.0, max_accel: 6.0, max_jerk: None };
+
+    fn sampled_min(a: &TimedTrajectory, b: &TimedTrajectory, samples: u32) -> f64 {
+        let end = a.end_time_s().max(b.end_time_s());
+        (0..=samples)
+            .map(|k| {
+                let t = end * f64::from(k) / f64::from(samples);
+                a.position(t).distance(b.position(t))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
 
     proptest! {
         #[test]
-        fn closest_approach_is_below_every_sample(
-            p in prop::array::uniform3(-5.0..5.0f64),
-            v in prop::array::uniform3(-3.0..3.0f64),
-            a in prop::array::uniform3(-6.0..6.0f64),
-            duration in 0.0..4.0f64,
+        fn certified_minimum_is_below_every_sample_and_close_to_them(
+            pa in prop::collection::vec(prop::array::uniform3(-5.0..5.0f64), 2..5),
+            pb in prop::collection::vec(prop::array::uniform3(-5.0..5.0f64), 2..5),
+            delay in 0.0..3.0f64,
         ) {
-            let (p, v, a) = (Vec3::from(p), Vec3::from(v), Vec3::from(a));
-            let (d, tau) = quadratic_closest_approach(p, v, a, duration);
-            prop_assert!((0.0..=duration).contains(&tau));
-            for k in 0..=2000 {
-                let s = duration * f64::from(k) / 2000.0;
-                let x = (p + v * s + a * (0.5 * s * s)).length();
-                prop_assert!(d <= x + 1e-12, "d {} > sample {} at {}", d, x, s);
-            }
+            let pts = |p: &[[f64; 3]]| p.iter().map(|&q| Vec3::from(q)).collect::<Vec<_>>();
+            let (pa, pb) = (pts(&pa), pts(&pb));
+            let a = along_path(&pa, &vec![Some(1.0); pa.len()], LIMITS, 1.0);
+            let b = along_path(&pb, &vec![Some(1.0); pb.len()], LIMITS, 1.0).delayed(delay);
+            let (d, t) = min_separation(&a, &b);
+            let sampled = sampled_min(&a, &b, 20_000);
+            prop_assert!(d <= sampled + 1e-12, "certified {} above sampled {}", d, sampled);
+            prop_assert!(sampled - d < 2e-3, "certified {} far below sampled {}", d, sampled);
+            prop_assert!((a.position(t).distance(b.position(t)) - d).abs() < 1e-6);
         }
-    }
-
-    #[test]
-    fn trajectories_with_different_breakpoints() {
-        let a = TimedTrajectory::stop_at_corners(&[Vec3::ZERO, Vec3::X * 10.0], 0.0, 2.0, 6.0);
-        let b = TimedTrajectory::stop_at_corners(&[Vec3::new(5.0, -5.0, 1.0), Vec3::new(5.0, 5.0, 1.0)], 0.7, 2.0, 6.0);
-        let (d, t) = min_separation(&a, &b);
-        let mut sampled = f64::INFINITY;
-        for k in 0..=20000 {
-            let s = 10.0 * f64::from(k) / 20000.0;
-            sampled = sampled.min(a.position(s).distance(b.position(s)));
-        }
-        assert!(d <= sampled + 1e-12);
-        assert!(sampled - d < 1e-3, "exact {d} vs sampled {sampled}");
-        assert!((a.position(t).distance(b.position(t)) - d).abs() < 1e-9);
     }
 }

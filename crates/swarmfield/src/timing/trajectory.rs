@@ -1,8 +1,7 @@
-//! A drone's timed trajectory: contiguous constant-acceleration pieces, at rest at its first
-//! point before the first piece and at its last point after the last one.
+//! A drone's timed trajectory: contiguous polynomial pieces ([`Piece`]), at rest at its start
+//! before the first piece and at its last point after the last one.
 
 use super::Piece;
-use super::profile::rest_to_rest;
 use crate::math::{Real, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -10,11 +9,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PathSource {
-    /// The shortened via-points, flown with a rest-to-rest trapezoidal profile per segment
-    /// (a stop at every via-point).
+    /// The shortened via-points with blended corners ([`super::blend`]).
     Shortened,
-    /// The flown trajectory itself, with the simulation's own timing (piecewise linear between
-    /// recorded steps).
+    /// The flown trajectory, smoothed with the flight's own timing ([`super::smooth`]).
     Flown,
 }
 
@@ -29,69 +26,28 @@ impl PathSource {
     }
 }
 
+/// Tolerance on the certified limits: rounding in the coefficients may put a bound a few
+/// ulps above a limit that the construction meets exactly.
+pub const LIMIT_TOLERANCE: Real = 1e-9;
+
 /// One drone's time-parameterised trajectory.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TimedTrajectory {
     /// Which path it follows.
     pub source: PathSource,
-    /// Time the drone waits at its start before moving (s).
+    /// Time the drone waits at its start before moving (s): the first piece starts then.
     pub start_delay_s: Real,
     /// Where it is before the first piece (its start).
     pub start: Vec3,
-    /// Pieces in time order, contiguous.
+    /// Pieces in time order, contiguous, each of positive duration.
     pub pieces: Vec<Piece>,
 }
 
 impl TimedTrajectory {
-    /// Times the polyline `via_points` with a rest-to-rest trapezoidal profile on each segment,
-    /// starting to move at `start_delay_s`.
-    ///
-    /// ```
-    /// use swarmfield::timing::TimedTrajectory;
-    /// use swarmfield::math::Vec3;
-    /// let pts = [Vec3::ZERO, Vec3::X * 4.0, Vec3::new(4.0, 4.0, 0.0)];
-    /// let t = TimedTrajectory::stop_at_corners(&pts, 1.0, 2.0, 6.0);
-    /// assert!((t.end_time_s() - 2.0 * (2.0 + 1.0 / 3.0) - 1.0).abs() < 1e-12);
-    /// assert_eq!(t.position(0.5), Vec3::ZERO);
-    /// assert!(t.position(100.0).distance(pts[2]) < 1e-12);
-    /// ```
+    /// A drone that never moves from `p`.
     #[must_use]
-    pub fn stop_at_corners(via_points: &[Vec3], start_delay_s: Real, max_speed: Real, max_accel: Real) -> Self {
-        let mut pieces = Vec::new();
-        let mut t = start_delay_s;
-        for w in via_points.windows(2) {
-            t = rest_to_rest(w[0], w[1], t, max_speed, max_accel, &mut pieces);
-        }
-        Self {
-            source: PathSource::Shortened,
-            start_delay_s,
-            start: via_points.first().copied().unwrap_or(Vec3::ZERO),
-            pieces,
-        }
-    }
-
-    /// The flown trajectory: `positions[k]` at `times_s[k]`, moving linearly between them.
-    ///
-    /// ```
-    /// use swarmfield::timing::TimedTrajectory;
-    /// use swarmfield::math::Vec3;
-    /// let t = TimedTrajectory::flown(&[0.0, 1.0], &[Vec3::ZERO, Vec3::X]);
-    /// assert_eq!(t.velocity(0.5), Vec3::X);
-    /// ```
-    #[must_use]
-    pub fn flown(times_s: &[Real], positions: &[Vec3]) -> Self {
-        let pieces = times_s
-            .windows(2)
-            .zip(positions.windows(2))
-            .filter(|(t, _)| t[1] > t[0])
-            .map(|(t, p)| Piece { t0: t[0], t1: t[1], p0: p[0], v0: (p[1] - p[0]) / (t[1] - t[0]), a: Vec3::ZERO })
-            .collect();
-        Self {
-            source: PathSource::Flown,
-            start_delay_s: 0.0,
-            start: positions.first().copied().unwrap_or(Vec3::ZERO),
-            pieces,
-        }
+    pub fn at_rest(source: PathSource, p: Vec3) -> Self {
+        Self { source, start_delay_s: 0.0, start: p, pieces: Vec::new() }
     }
 
     /// Time at which the drone is at its last point for good (s).
@@ -123,31 +79,51 @@ impl TimedTrajectory {
     }
 
     /// Position at time `t` (s).
+    ///
+    /// ```
+    /// use swarmfield::timing::{TimedTrajectory, blend::{along_path, PathLimits}};
+    /// use swarmfield::math::Vec3;
+    /// let limits = PathLimits { max_speed: 2.0, max_accel: 6.0, max_jerk: None };
+    /// let t = along_path(&[Vec3::ZERO, Vec3::X * 4.0], &[None], limits, 1.0).delayed(1.0);
+    /// assert_eq!(t.position(0.5), Vec3::ZERO);
+    /// assert!(t.position(100.0).distance(Vec3::X * 4.0) < 1e-12);
+    /// ```
     #[must_use]
     pub fn position(&self, t: Real) -> Vec3 {
         let piece = self.piece_at(t);
-        if piece.v0 == Vec3::ZERO && piece.a == Vec3::ZERO { piece.p0 } else { piece.position(t) }
+        if piece.t0.is_infinite() || piece.t1.is_infinite() { piece.coeffs[0] } else { piece.position(t) }
     }
 
     /// Velocity at time `t` (s).
     #[must_use]
     pub fn velocity(&self, t: Real) -> Vec3 {
         let piece = self.piece_at(t);
-        if piece.v0 == Vec3::ZERO && piece.a == Vec3::ZERO { Vec3::ZERO } else { piece.velocity(t) }
+        if piece.t0.is_infinite() || piece.t1.is_infinite() { Vec3::ZERO } else { piece.velocity(t) }
     }
 
-    /// The corner points of the path: its start and the end of every piece that ends at rest
-    /// (for `Shortened`, the via-points; for `Flown`, every recorded point).
+    /// Acceleration at time `t` (s).
     #[must_use]
-    pub fn via_points(&self) -> Vec<Vec3> {
-        let mut points = vec![self.start];
-        for p in &self.pieces {
-            let at_rest = p.velocity(p.t1).length() < 1e-9;
-            if self.source == PathSource::Flown || at_rest {
-                points.push(p.end_position());
-            }
+    pub fn acceleration(&self, t: Real) -> Vec3 {
+        let piece = self.piece_at(t);
+        if piece.t0.is_infinite() || piece.t1.is_infinite() { Vec3::ZERO } else { piece.acceleration(t) }
+    }
+
+    /// The same trajectory started `delay_s` later.
+    #[must_use]
+    pub fn delayed(&self, delay_s: Real) -> Self {
+        Self {
+            start_delay_s: self.start_delay_s + delay_s,
+            pieces: self.pieces.iter().map(|p| p.shifted(delay_s)).collect(),
+            ..self.clone()
         }
-        points
+    }
+
+    /// The same path flown `factor` times slower (`factor >= 1`) from the same start time:
+    /// speeds divide by `factor`, accelerations by `factor^2`, jerks by `factor^3`.
+    #[must_use]
+    pub fn stretched(&self, factor: Real) -> Self {
+        let origin = self.start_delay_s;
+        Self { pieces: self.pieces.iter().map(|p| p.stretched(factor, origin)).collect(), ..self.clone() }
     }
 
     /// Axis-aligned box `(min, max)` of every position the drone takes.
@@ -156,26 +132,60 @@ impl TimedTrajectory {
         self.pieces.iter().map(Piece::bounds).fold((self.start, self.start), |(lo, hi), (a, b)| (lo.min(a), hi.max(b)))
     }
 
-    /// Highest speed over the trajectory (exact: speed is monotone or constant on each piece
-    /// of the profiles built here, and convex in general, so its maximum is at an end).
+    /// Certified upper bound of the largest norm of the `order`-th derivative (1 speed,
+    /// 2 acceleration, 3 jerk) over every piece, within `1e-9` of the true maximum.
     #[must_use]
-    pub fn max_speed(&self) -> Real {
-        self.pieces.iter().map(|p| p.v0.length().max(p.velocity(p.t1).length())).fold(0.0, Real::max)
+    pub fn max_derivative(&self, order: usize) -> Real {
+        self.pieces
+            .iter()
+            .map(|p| {
+                let d = p.duration();
+                let mut b = p.bezier();
+                for _ in 0..order {
+                    b = b.derivative(d);
+                }
+                b.max_norm_upper(LIMIT_TOLERANCE)
+            })
+            .fold(0.0, Real::max)
     }
 
-    /// Highest acceleration magnitude within pieces, and the largest velocity jump at the start
-    /// and between consecutive pieces (zero for `Shortened`; for `Flown`, the simulation's
-    /// per-step velocity change, at most `a_max dt`). A `Flown` trajectory ends at the
-    /// simulation's last step, possibly still moving slowly inside the goal tolerance; that
-    /// final stop is not counted.
+    /// Certified highest speed (units/s).
     #[must_use]
-    pub fn max_accel_and_jump(&self) -> (Real, Real) {
-        let accel = self.pieces.iter().map(|p| p.a.length()).fold(0.0, Real::max);
-        let mut jump: Real = self.pieces.first().map_or(0.0, |p| p.v0.length());
+    pub fn max_speed(&self) -> Real {
+        self.max_derivative(1)
+    }
+
+    /// The largest jump of velocity anywhere: at the first piece's start (from rest), between
+    /// consecutive pieces, and at the last piece's end (to rest). Zero up to rounding for every
+    /// trajectory built here.
+    #[must_use]
+    pub fn max_velocity_jump(&self) -> Real {
+        let (Some(first), Some(last)) = (self.pieces.first(), self.pieces.last()) else { return 0.0 };
+        let mut jump: Real = first.velocity(first.t0).length().max(last.velocity(last.t1).length());
         for w in self.pieces.windows(2) {
-            jump = jump.max(w[0].velocity(w[0].t1).distance(w[1].v0));
+            jump = jump.max(w[0].velocity(w[0].t1).distance(w[1].velocity(w[1].t0)));
         }
-        (accel, jump)
+        jump
+    }
+
+    /// The largest jump of position between consecutive pieces (and from the start to the
+    /// first piece). Zero up to rounding.
+    #[must_use]
+    pub fn max_position_gap(&self) -> Real {
+        let mut gap: Real = self.pieces.first().map_or(0.0, |p| p.position(p.t0).distance(self.start));
+        for w in self.pieces.windows(2) {
+            gap = gap.max(w[0].end_position().distance(w[1].position(w[1].t0)));
+        }
+        gap
+    }
+
+    /// The trajectory's knots: `(time, position)` at its start, at every boundary between
+    /// pieces and at its end (the start time is the start delay).
+    #[must_use]
+    pub fn knots(&self) -> Vec<(Real, Vec3)> {
+        let mut out = vec![(self.start_delay_s, self.start)];
+        out.extend(self.pieces.iter().map(|p| (p.t1, p.end_position())));
+        out
     }
 
     /// Samples `(time, position, velocity)` every `1 / rate_hz` seconds from 0 to the end time
@@ -191,5 +201,11 @@ impl TimedTrajectory {
             out.push((end, self.position(end), self.velocity(end)));
         }
         out
+    }
+
+    /// Whether every number in it is finite.
+    #[must_use]
+    pub fn is_finite(&self) -> bool {
+        self.start.is_finite() && self.start_delay_s.is_finite() && self.pieces.iter().all(Piece::is_finite)
     }
 }
