@@ -139,6 +139,9 @@ pub struct PlannerParams {
     pub max_speed: Real,
     /// Acceleration limit (world units per second squared).
     pub max_accel: Real,
+    /// Jerk limit of the timed trajectories (world units per second cubed), if any. The
+    /// flight's point-mass model has none; the timed trajectories ([`crate::timing`]) keep it.
+    pub max_jerk: Option<Real>,
     /// Step budget of one plan.
     pub max_steps: usize,
     /// Goal-distance weight saturation `R` (world units): the weight is `min(rho_g, R)^p`.
@@ -188,6 +191,7 @@ impl Default for PlannerParams {
             dt: 0.05,
             max_speed: 2.0,
             max_accel: 6.0,
+            max_jerk: None,
             max_steps: 20_000,
             goal_weight_saturation: Some(5.0),
             stall: StallParams {

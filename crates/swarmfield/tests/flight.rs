@@ -324,3 +324,23 @@ fn issue15_the_hundred_drone_sphere_crossing_times_within_a_quarter_of_the_fligh
     assert_eq!(timed.conflicts_left, 0);
     assert!(timed.trajectories.iter().all(|t| t.max_velocity_jump() < 1e-9 && t.pieces.len() < MAX_PIECES));
 }
+
+/// Issue 15: an optional `max_jerk` bounds the jerk of every timed trajectory (shortened and
+/// flown), and a bad one is refused naming the key.
+#[test]
+fn issue15_max_jerk_bounds_every_timed_trajectory() {
+    let mut s = scenario("swap");
+    let free = plan(&s);
+    s.params.max_jerk = Some(8.0);
+    let out = plan(&s);
+    check_timed(&s, &out).unwrap();
+    let timed = out.timed.as_ref().unwrap();
+    let free_jerk = free.timed.as_ref().unwrap().trajectories.iter().map(|t| t.max_derivative(3)).fold(0.0, f64::max);
+    assert!(free_jerk > 8.0, "the test needs a jerk to bound: {free_jerk}");
+    for t in &timed.trajectories {
+        assert!(t.max_derivative(3) <= 8.0 * (1.0 + LIMIT_TOLERANCE), "{:?}: jerk {}", t.source, t.max_derivative(3));
+    }
+    let text = "[planner]\nmax_jerk = -1.0\n[[drones]]\nstart = [0.0, 0.0, 0.0]\ngoal = [1.0, 0.0, 0.0]\n";
+    let err = Scenario::from_str_as(text, Format::Toml, "jerk.toml").unwrap_err().to_string();
+    assert!(err.contains("planner.max_jerk") && err.contains("-1"), "{err}");
+}

@@ -18,7 +18,8 @@ pub(super) fn check_parts(goals: &[Vec3], obstacles: &[Obstacle], params: &Plann
         ("influence_distance", params.influence_distance),
         ("goal_tolerance", params.goal_tolerance),
     ];
-    if let Some((field, value)) = positive.into_iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+    let jerk = params.max_jerk.map(|j| ("max_jerk", j));
+    if let Some((field, value)) = positive.into_iter().chain(jerk).find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
         return Err(Error::InvalidParameter {
             field: field.into(),
             value: value.to_string(),

@@ -100,6 +100,8 @@ pub struct PlannerFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_accel: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_jerk: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_steps: Option<u64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub goal_weight_saturation: Option<DistanceOrOff>,

@@ -245,6 +245,7 @@ fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams {
         dt: c.number("planner.dt", p.dt, d.dt, |v| v > 0.0 && v <= 1.0, "must be in (0, 1] seconds"),
         max_speed: c.number("planner.max_speed", p.max_speed, d.max_speed, positive, gt0),
         max_accel: c.number("planner.max_accel", p.max_accel, d.max_accel, positive, gt0),
+        max_jerk: p.max_jerk.map(|j| c.number("planner.max_jerk", Some(j), 1.0, positive, gt0)),
         max_steps: c.count("planner.max_steps", p.max_steps, d.max_steps, 1, MAX_STEPS),
         goal_weight_saturation: match &p.goal_weight_saturation {
             None => d.goal_weight_saturation,
@@ -508,6 +509,7 @@ pub(super) fn to_file(s: &Scenario) -> ScenarioFile {
             dt: Some(p.dt),
             max_speed: Some(p.max_speed),
             max_accel: Some(p.max_accel),
+            max_jerk: p.max_jerk,
             max_steps: Some(p.max_steps as u64),
             goal_weight_saturation: Some(
                 p.goal_weight_saturation.map_or_else(|| DistanceOrOff::Keyword("off".into()), DistanceOrOff::Distance),

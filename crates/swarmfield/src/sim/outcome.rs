@@ -134,7 +134,7 @@ impl Simulation {
             safety_radius: params.safety_radius,
             max_speed: params.max_speed,
             max_accel: params.max_accel,
-            max_jerk: None,
+            max_jerk: params.max_jerk,
             reach: params.influence_distance + 2.0 * params.safety_radius,
         };
         let paths = SwarmPaths {
