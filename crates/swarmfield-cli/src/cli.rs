@@ -175,10 +175,14 @@ pub struct ExportArgs {
     #[arg(long, value_enum)]
     pub format: ExportFormat,
     /// Geodetic origin of the local east-north-up frame, `LAT,LON,ALT` (degrees, degrees,
-    /// metres above the WGS84 ellipsoid); required by qgc-plan.
+    /// metres above mean sea level, as PX4's home altitude); required by qgc-plan.
     #[arg(long, allow_hyphen_values = true)]
     pub origin: Option<String>,
-    /// Output file (csv, json) or folder (qgc-plan, waypoints-csv); default inside RESULT_DIR.
+    /// How each qgc-plan mission ends after its last waypoint [default: land].
+    #[arg(long, value_enum)]
+    pub end: Option<MissionEnd>,
+    /// Output file (csv, json) or folder (crazyswarm, qgc-plan, waypoints-csv); default inside
+    /// RESULT_DIR.
     #[arg(short = 'o', long = "output", value_name = "PATH")]
     pub output: Option<PathBuf>,
     /// Sampling rate of the csv format (Hz).
@@ -344,12 +348,26 @@ impl From<IndexArg> for IndexKind {
 pub enum ExportFormat {
     /// The timed trajectories sampled at --rate Hz, one long CSV file.
     Csv,
-    /// One QGroundControl .plan mission per drone (needs --origin).
+    /// One Crazyswarm / uav_trajectories polynomial CSV per drone: the timed pieces themselves.
+    Crazyswarm,
+    /// One QGroundControl .plan mission per drone for PX4 (needs --origin).
     QgcPlan,
-    /// One x,y,z file per drone, the input of uav_trajectories' generate_trajectory.
+    /// One x,y,z waypoint file per drone, the input of uav_trajectories' genTrajectory.
     WaypointsCsv,
     /// The whole result in one JSON object.
     Json,
+}
+
+/// How a qgc-plan mission ends (`export --end`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum MissionEnd {
+    /// Land at the last waypoint (MAV_CMD_NAV_LAND).
+    #[default]
+    Land,
+    /// Return to the launch position (MAV_CMD_NAV_RETURN_TO_LAUNCH).
+    Rtl,
+    /// Hold at the last waypoint (no final command).
+    Hover,
 }
 
 /// Report formats.

@@ -149,23 +149,36 @@ fn write_into(dir: &Path, name: &str, write: impl FnOnce(&mut dyn Write) -> io::
     write(&mut out).and_then(|()| out.flush()).with_context(|| format!("{}: cannot write", path.display()))
 }
 
-/// Version of `timed.json`.
-pub const TIMED_VERSION: u32 = 1;
+/// Version of `timed.json`: 2 since the trajectories are polynomial pieces (issue 15).
+pub const TIMED_VERSION: u32 = 2;
 
-/// `timed.json`: every drone's timed trajectory as exact constant-acceleration pieces
-/// (`{t0, t1, p0, v0, a}`: `p(t) = p0 + v0 (t - t0) + 1/2 a (t - t0)^2`), at rest at `start`
-/// before the first piece and at its last point after the last one.
+/// A digest of the exact `scenario.toml` a result folder holds (64-bit FNV-1a, hex): `timed.json`
+/// records it, so `export` refuses a folder whose scenario was edited after the run. A check
+/// for accidents, not a signature.
 #[must_use]
-pub fn timed_json(scenario: &Scenario, outcome: &PlanOutcome) -> serde_json::Value {
+pub fn scenario_digest(text: &str) -> String {
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    format!("{hash:016x}")
+}
+
+/// `timed.json`: every drone's timed trajectory as exact polynomial pieces (`{t0, t1, coeffs}`,
+/// `p(t) = sum_k coeffs[k] (t - t0)^k`, degree at most 7), at rest at `start` until its
+/// `start_delay_s` and at its last point after the last piece; `scenario_digest` is
+/// [`scenario_digest`] of the folder's `scenario.toml`.
+#[must_use]
+pub fn timed_json(scenario: &Scenario, outcome: &PlanOutcome, scenario_digest: &str) -> serde_json::Value {
     let Some(timed) = &outcome.timed else {
-        return serde_json::json!({ "version": TIMED_VERSION, "drones": null });
+        return serde_json::json!({ "version": TIMED_VERSION, "scenario_digest": scenario_digest, "drones": null });
     };
     serde_json::json!({
         "version": TIMED_VERSION,
+        "scenario_digest": scenario_digest,
         "duration_s": timed.duration_s,
         "min_separation": timed.min_separation,
         "conflicts_found": timed.conflicts_found,
+        "conflicts_left": timed.conflicts_left,
         "all_flown": timed.all_flown,
+        "uncertified": timed.uncertified.iter().map(|&i| scenario.drones[i].id.clone()).collect::<Vec<_>>(),
         "drones": scenario.drones.iter().zip(&timed.trajectories).map(|(d, t)| {
             let mut v = serde_json::to_value(t).unwrap_or(serde_json::Value::Null);
             if let Some(obj) = v.as_object_mut() {
@@ -209,7 +222,7 @@ pub fn write_result_dir(dir: &Path, scenario: &Scenario, outcome: &PlanOutcome, 
             serde_json::to_writer_pretty(&mut *w, &outcome.report)?;
             writeln!(w)
         })?;
-        let timed = timed_json(scenario, outcome);
+        let timed = timed_json(scenario, outcome, &scenario_digest(&scenario_toml));
         write_into(staging, timed_name, |w| serde_json::to_writer(&mut *w, &timed).map_err(io::Error::from))?;
         write_into(staging, scenario_name, |w| w.write_all(scenario_toml.as_bytes()))?;
         Ok(())
@@ -304,6 +317,14 @@ pub fn print_stdout(text: &str) -> Result<(), crate::exit::Failure> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_scenario_digest_is_fnv1a_64() {
+        // The published FNV-1a 64-bit test vectors.
+        assert_eq!(scenario_digest(""), "cbf29ce484222325");
+        assert_eq!(scenario_digest("a"), "af63dc4c8601ec8c");
+        assert_eq!(scenario_digest("foobar"), "85944171f73967e8");
+    }
 
     fn temp_names(dir: &Path) -> Vec<String> {
         fs::read_dir(dir)

@@ -113,6 +113,12 @@ fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String
         if t.max_velocity_jump() > 1e-9 || t.max_position_gap() > 1e-9 {
             return Err(format!("{id}: jump {} gap {}", t.max_velocity_jump(), t.max_position_gap()));
         }
+        let contiguous = t.pieces.first().is_none_or(|p| p.t0 == t.start_delay_s)
+            && t.pieces.iter().all(|p| p.t1 > p.t0)
+            && t.pieces.windows(2).all(|w| w[0].t1 == w[1].t0);
+        if !contiguous {
+            return Err(format!("{id}: pieces do not follow each other with positive durations"));
+        }
         if t.pieces.len() + usize::from(t.start_delay_s > 0.0) > MAX_PIECES {
             return Err(format!("{id}: {} pieces", t.pieces.len()));
         }

@@ -221,7 +221,8 @@ pub fn along_path(points: &[Vec3], clearance: &[Option<Real>], limits: PathLimit
         let cruise = cruise_speed(&limits, a.speed, b.speed, room);
         let mut p = legs.points[j] + u * a.reach;
         let mut push = |pieces: &mut Vec<Piece>, v_start: Real, v_end: Real, duration: Real| {
-            if duration > 0.0 {
+            // A piece too short to change the clock is left out (it moves by under 1e-11 units).
+            if duration > 1e-12 && t + duration > t {
                 let piece = smooth_step_piece(p, u * v_start, u * v_end, duration, t);
                 p = piece.end_position();
                 t = piece.t1;
