@@ -1,9 +1,24 @@
 #!/usr/bin/env bash
 # Runs every test of the project: the Rust workspace (unit, property, integration and doc
-# tests) and the browser tests of the replay page. Installs what the browser tests need when it
-# is missing (Debian's chromium, playwright-core from npm), so it works on a fresh machine.
+# tests) and the browser tests of the replay page. Installs what the tests need when it is
+# missing (Debian's chromium, playwright-core from npm, mavsdk and pymavlink from PyPI), so it
+# works on a fresh machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+# MAVSDK-Python and pymavlink for the plan-import test (crates/swarmfield-cli/tests/consumers.rs),
+# in a virtual environment under target/ unless $SWARMFIELD_PYTHON is given. Without them the
+# test skips (and fails under CI=true).
+if [ -z "${SWARMFIELD_PYTHON:-}" ] && command -v python3 >/dev/null; then
+  venv=target/test-python
+  if ! "$venv/bin/python" -c 'import mavsdk, pymavlink' 2>/dev/null; then
+    python3 -m venv "$venv" && "$venv/bin/pip" install --quiet mavsdk pymavlink ||
+      echo "scripts/test.sh: could not install mavsdk and pymavlink into $venv" >&2
+  fi
+  if [ -x "$venv/bin/python" ]; then
+    export SWARMFIELD_PYTHON="$PWD/$venv/bin/python"
+  fi
+fi
 
 cargo test --workspace --all-targets --locked
 cargo test --workspace --doc --locked
