@@ -43,6 +43,7 @@ use blend::{PathLimits, along_path};
 use certify::{Clock, clear_of_obstacles, within_limits};
 use pairs::candidate_pairs;
 use resolve::{FlownLevels, ResolveLimits, resolve};
+use separation::{Prepared, Retimed, retimed_separation_below};
 use serde::Serialize;
 use smooth::{Flight, smoothed, spacing_for};
 
@@ -207,6 +208,7 @@ pub fn time_swarm(paths: &SwarmPaths<'_>, limits: TimingLimits) -> TimedSwarm {
         delay_step_s: limits.delay_step_s(),
         max_delay_candidates: 400,
         latest_end_s,
+        work_budget: resolve::WORK_BUDGET,
     };
     let resolution = resolve(&shortened, &flown, r_limits);
     let uncertified: Vec<usize> = (0..flights.len())
@@ -253,9 +255,10 @@ fn shortened_trajectory(
 #[must_use]
 pub fn swarm_min_separation(trajectories: &[TimedTrajectory], reach: Real) -> Option<Real> {
     let boxes: Vec<(Vec3, Vec3)> = trajectories.iter().map(TimedTrajectory::bounds).collect();
+    let prepared: Vec<Prepared> = trajectories.iter().map(Prepared::new).collect();
     candidate_pairs(&boxes, reach)
         .into_iter()
-        .filter_map(|(i, k)| separation::min_separation_below(&trajectories[i], &trajectories[k], reach))
+        .filter_map(|(i, k)| retimed_separation_below(Retimed::own(&prepared[i]), Retimed::own(&prepared[k]), reach))
         .map(|(d, _)| d)
         .reduce(Real::min)
 }

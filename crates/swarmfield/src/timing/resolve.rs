@@ -44,8 +44,8 @@ use std::rc::Rc;
 /// Time stretches a shortened path may be flown with (1 is its own timing).
 pub const STRETCHES: [Real; 4] = [1.0, 1.15, 1.35, 1.6];
 
-/// Pair checks each strategy may spend (a count of checks, so the limit does not depend on
-/// the machine).
+/// Pair checks each strategy of the planner's resolution may spend (a count of checks, so the
+/// limit does not depend on the machine).
 pub const WORK_BUDGET: usize = 2_000_000;
 
 /// What the resolver may do and must keep.
@@ -59,6 +59,8 @@ pub struct ResolveLimits {
     pub max_delay_candidates: usize,
     /// No delayed or stretched shortened path may end later than this (s).
     pub latest_end_s: Real,
+    /// Pair checks each strategy may spend ([`WORK_BUDGET`] in the planner).
+    pub work_budget: usize,
 }
 
 /// A trajectory with its preparation for pair checks and its box.
@@ -215,6 +217,20 @@ impl State<'_, '_, '_> {
         }
     }
 
+    /// Puts `k`, else `i`, on a finer level of its flown path (not when the recorded flight itself
+    /// brought them within the minimum distance); whether one was.
+    fn refine(&mut self, i: usize, k: usize, conflicts: &mut BTreeSet<(usize, usize)>) -> bool {
+        let options = self.options;
+        if (options.flown.flight_separation)(i, k) < options.limits.min_distance {
+            return false;
+        }
+        let finer = [k, i].into_iter().find_map(|m| options.flown_choice(m, self.level[m] + 1).map(|c| (m, c)));
+        finer.is_some_and(|(m, c)| {
+            self.set(m, c, conflicts);
+            true
+        })
+    }
+
     /// The earliest-ending (delay, stretch) of `m`'s shortened path clear of every other drone.
     fn earliest_clear(&self, m: usize, partner: usize) -> Option<Choice> {
         let base = self.options.shortened[m].as_ref()?;
@@ -276,7 +292,8 @@ impl Choice {
 /// let paths = [[Vec3::new(-5.0, 0.0, 0.0), Vec3::new(5.0, 0.0, 0.0)], [Vec3::new(0.0, -5.0, 0.0), Vec3::new(0.0, 5.0, 0.0)]];
 /// let shortened: Vec<_> = paths.iter().map(|p| Some(along_path(p, &[None], limits, 1.0))).collect();
 /// let flown = FlownLevels::new(|i, level| (level == 0).then(|| along_path(&paths[i], &[None], limits, 1.0)), |_, _| 10.0);
-/// let r = resolve(&shortened, &flown, ResolveLimits { min_distance: 1.0, delay_step_s: 0.5, max_delay_candidates: 100, latest_end_s: 20.0 });
+/// let rules = ResolveLimits { min_distance: 1.0, delay_step_s: 0.5, max_delay_candidates: 100, latest_end_s: 20.0, work_budget: 10_000 };
+/// let r = resolve(&shortened, &flown, rules);
 /// assert_eq!((r.conflicts_found, r.conflicts_left), (1, 0));
 /// let (a, b) = (&r.trajectories[0], &r.trajectories[1]);
 /// assert!(b.start_delay_s > 0.0 || b.end_time_s() > a.end_time_s(), "one of them waits or slows down");
@@ -288,7 +305,7 @@ pub fn resolve(shortened: &[Option<TimedTrajectory>], flown: &FlownLevels<'_>, l
         shortened: shortened.iter().map(|s| s.clone().map(ready)).collect(),
         flown,
         limits,
-        checks_left: Cell::new(WORK_BUDGET),
+        checks_left: Cell::new(limits.work_budget),
     };
     let initial = |m: usize| -> Choice {
         match &options.shortened[m] {
@@ -328,13 +345,8 @@ pub fn resolve(shortened: &[Option<TimedTrajectory>], flown: &FlownLevels<'_>, l
             state.set(m, c, &mut conflicts);
             continue;
         }
-        let refinable = (flown.flight_separation)(i, k) >= limits.min_distance;
-        let finer = [k, i].into_iter().find_map(|m| options.flown_choice(m, state.level[m] + 1).map(|c| (m, c)));
-        match finer {
-            Some((m, c)) if refinable => state.set(m, c, &mut conflicts),
-            _ => {
-                unresolvable.insert((i, k));
-            }
+        if !state.refine(i, k, &mut conflicts) {
+            unresolvable.insert((i, k));
         }
     }
     let mut all_flown = false;
@@ -348,10 +360,17 @@ pub fn resolve(shortened: &[Option<TimedTrajectory>], flown: &FlownLevels<'_>, l
                 state.set(m, c, &mut conflicts);
             }
         }
+        // Only flown paths now: refine them without a budget (each refinement is one level of
+        // one drone, so this ends).
+        while let Some(&(i, k)) = conflicts.iter().find(|p| !unresolvable.contains(p)) {
+            if !state.refine(i, k, &mut conflicts) {
+                unresolvable.insert((i, k));
+            }
+        }
     }
     let mut best: (Vec<Choice>, usize, bool) = (state.current, conflicts.len(), all_flown);
     if conflicts_found > 0 {
-        options.checks_left.set(WORK_BUDGET);
+        options.checks_left.set(limits.work_budget);
         if let Some(seq) = sequential(&options)
             && (0, cost(&seq)) < (best.1, cost(&best.0))
         {
@@ -416,4 +435,49 @@ fn sequential(options: &Options<'_, '_>) -> Option<Vec<Choice>> {
         placed.push(chosen);
     }
     Some(placed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::timing::blend::{PathLimits, along_path};
+
+    const KINEMATICS: PathLimits = PathLimits { max_speed: 2.0, max_accel: 6.0, max_jerk: None };
+
+    fn line(a: Vec3, b: Vec3) -> TimedTrajectory {
+        along_path(&[a, b], &[None], KINEMATICS, 1.0)
+    }
+
+    #[test]
+    fn a_spent_budget_still_refines_conflicting_flown_paths() {
+        // Two crossings: the shortened paths meet, the coarsest flown paths too; drone 1's finer
+        // flown path waits 6 s (as a finer smoothing would follow a flight that did).
+        let (a0, a1) = (Vec3::new(-5.0, 0.0, 0.0), Vec3::new(5.0, 0.0, 0.0));
+        let (b0, b1) = (Vec3::new(0.0, -5.0, 0.0), Vec3::new(0.0, 5.0, 0.0));
+        let shortened = vec![Some(line(a0, a1)), Some(line(b0, b1))];
+        let flown = FlownLevels::new(
+            |i, level| match (i, level) {
+                (0, 0) => Some(line(a0, a1)),
+                (1, 0) => Some(line(b0, b1)),
+                (1, 1) => Some(line(b0, b1).delayed(6.0)),
+                _ => None,
+            },
+            |_, _| 10.0,
+        );
+        let limits = ResolveLimits {
+            min_distance: 1.0,
+            delay_step_s: 0.5,
+            max_delay_candidates: 100,
+            latest_end_s: 30.0,
+            work_budget: 1,
+        };
+        let r = resolve(&shortened, &flown, limits);
+        assert!(r.all_flown, "one check is not enough to resolve anything");
+        assert_eq!((r.conflicts_found, r.conflicts_left), (1, 0));
+        assert_eq!(r.trajectories[1].start_delay_s, 6.0, "drone 1 took its finer level");
+        // With a budget the crossing is resolved in time, both on their shortened paths.
+        let r = resolve(&shortened, &flown, ResolveLimits { work_budget: 100_000, ..limits });
+        assert!(!r.all_flown && r.conflicts_left == 0);
+        assert!(r.trajectories.iter().all(|t| t.source == PathSource::Shortened));
+    }
 }

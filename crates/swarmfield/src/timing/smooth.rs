@@ -128,7 +128,7 @@ pub fn spacing_for(flight: &Flight, max_pieces: usize, lag_steps: usize) -> usiz
 /// let dt = 0.05;
 /// let mut x = vec![Vec3::ZERO];
 /// for k in 1..=60 {
-///     let v = (f64::from(k) * 2.0 * dt).min(2.0);
+///     let v = (k as f64 * 2.0 * dt).min(2.0);
 ///     x.push(x[k - 1] + Vec3::X * v * dt);
 /// }
 /// let flight = Flight::new(&x, dt, 6.0);
