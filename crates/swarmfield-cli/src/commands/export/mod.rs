@@ -6,7 +6,9 @@
 //! - `crazyswarm`: one uav_trajectories / Crazyswarm polynomial CSV per drone, the timed
 //!   pieces themselves (default folder `RESULT_DIR/crazyswarm/`, [`crazyswarm`]);
 //! - `qgc-plan`: one QGroundControl `.plan` mission per drone for a PX4 vehicle (default folder
-//!   `RESULT_DIR/qgc-plan/`, [`qgc`]);
+//!   `RESULT_DIR/qgc-plan/`, [`qgc`]); each home is on the scene's floor under the drone's
+//!   start (`z = 0` without a floor, and then a flight below `z = 0` is refused unless
+//!   `--allow-below-home` is given: see [`crate::below_home`]);
 //! - `waypoints-csv`: one `x,y,z` file without header per drone (default folder
 //!   `RESULT_DIR/waypoints-csv/`), the waypoints of the timed trajectory with no point repeated,
 //!   the input of uav_trajectories' `genTrajectory` ([`route`]);
@@ -27,6 +29,7 @@ mod folder;
 mod qgc;
 mod route;
 
+use crate::below_home;
 use crate::cli::ExportArgs;
 use crate::exit::{self, Failure};
 use anyhow::{Context, Result, anyhow};
@@ -93,7 +96,20 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
             args.rate
         )));
     }
+    if args.allow_below_home && format != Format::QgcPlan {
+        return Err(Failure::input(anyhow!("--allow-below-home applies only to --format qgc-plan")));
+    }
     let result = ResultDir::load(&args.result_dir)?;
+    if format == Format::QgcPlan && !args.allow_below_home {
+        let lowest = result.timed.iter().map(|d| d.trajectory.bounds().0.z);
+        if let Some(&(id, z)) = below_home::below_home(&result.scenario, lowest).first() {
+            return Err(Failure::input(anyhow!(
+                "{}; the scene has no floor, so its altitudes relative to a home at z = 0 would go below home: \
+                 declare the ground with [world] floor = ... in the scenario, or pass --allow-below-home",
+                below_home::describe(id, z)
+            )));
+        }
+    }
     if format == Format::Csv {
         let rows = (result.duration_s() * args.rate + 2.0) * result.timed.len() as f64;
         if rows > MAX_CSV_ROWS {

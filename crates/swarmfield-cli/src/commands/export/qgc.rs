@@ -6,7 +6,8 @@
 //! position and `MAV_FRAME_GLOBAL` altitudes are: the conversion runs on the ellipsoid at that
 //! height, which moves horizontal positions by less than `2e-5` of their distance from the
 //! origin for any geoid separation on Earth (at most about 106 m). Every item's altitude is
-//! relative to home (`MAV_FRAME_GLOBAL_RELATIVE_ALT`), on the ground under the drone's start.
+//! relative to home (`MAV_FRAME_GLOBAL_RELATIVE_ALT`), on the ground under the drone's start:
+//! the scene's floor, or `z = 0` without one.
 //!
 //! The mission, in order:
 //! 1. `MAV_CMD_NAV_TAKEOFF` (22) to the start's altitude, above the start;
@@ -131,7 +132,8 @@ fn params_alt(params: &Value) -> Value {
 pub fn qgc_plan(r: &ResultDir, i: usize, origin: Origin, end: MissionEnd) -> String {
     let params = &r.scenario.params;
     let t = &r.timed[i].trajectory;
-    let home = origin.to_geodetic(Vec3::new(t.start.x, t.start.y, 0.0));
+    let ground = r.scenario.world.effective_floor().unwrap_or(0.0);
+    let home = origin.to_geodetic(Vec3::new(t.start.x, t.start.y, ground));
     let (deg, m) = (DEGREE_DECIMALS as i32, METRE_DECIMALS as i32);
     let place = |p: Vec3| {
         let (lat, lon, h) = origin.to_geodetic(p);
