@@ -116,14 +116,28 @@ pub fn clear_of_obstacles(
     clock: Clock,
     horizon_s: Real,
 ) -> bool {
+    uncleared_pieces(t, obstacles, safety_radius, clock, horizon_s).is_some_and(|p| p.is_empty())
+}
+
+/// The pieces of `t` that are not certified clear (their indices), or `None` when one of its
+/// rests is not (no change of the curve can help that).
+#[must_use]
+pub fn uncleared_pieces(
+    t: &TimedTrajectory,
+    obstacles: &[Obstacle],
+    safety_radius: Real,
+    clock: Clock,
+    horizon_s: Real,
+) -> Option<Vec<usize>> {
     let all: Vec<&Obstacle> = obstacles.iter().collect();
     let rest = |p: Vec3, from: Real, to: Real| {
         all.iter().all(|o| chord_clear(o, p, p, (from, to.max(from)), safety_radius, clock))
     };
     if !rest(t.start, 0.0, t.start_delay_s) || !rest(t.end(), t.end_time_s(), horizon_s) {
-        return false;
+        return None;
     }
-    t.pieces.iter().all(|p| curve_clear(&p.bezier(), (p.t0, p.t1), &all, safety_radius, clock, 0))
+    let failing = |p: &super::Piece| !curve_clear(&p.bezier(), (p.t0, p.t1), &all, safety_radius, clock, 0);
+    Some(t.pieces.iter().enumerate().filter(|(_, p)| failing(p)).map(|(k, _)| k).collect())
 }
 
 #[cfg(test)]

@@ -25,7 +25,9 @@
 
 pub mod bezier;
 pub mod blend;
+pub mod bspline;
 pub mod certify;
+pub mod flown;
 pub mod pairs;
 mod piece;
 pub mod resolve;
@@ -41,11 +43,11 @@ use crate::obstacle::Obstacle;
 use crate::shortcut::segment_clearance;
 use blend::{PathLimits, along_path};
 use certify::{Clock, clear_of_obstacles, within_limits};
+use flown::FlownSet;
 use pairs::candidate_pairs;
-use resolve::{FlownLevels, ResolveLimits, resolve};
+use resolve::{ResolveLimits, resolve};
 use separation::{Prepared, Retimed, retimed_separation_below};
 use serde::Serialize;
-use smooth::{Flight, smoothed, spacing_for};
 
 /// Most pieces of one drone's trajectory, its start delay's rest included: what a Crazyflie
 /// holds in its trajectory memory (uav_trajectories / Crazyswarm).
@@ -120,24 +122,6 @@ pub struct TimedSwarm {
     pub duration_s: Real,
 }
 
-/// The knot spacing (steps) of a drone's coarsest flown path: the fewest steps that keep it
-/// within the piece budget (its start delay's rest included), widened until the jerk limit
-/// holds.
-fn coarse_spacing(flight: &Flight, limits: &PathLimits) -> usize {
-    let mut m = spacing_for(flight, MAX_PIECES - 1, 0);
-    if limits.max_jerk.is_some() {
-        while m < flight.steps() && !within_limits(&smoothed(flight, m, m), limits) {
-            m += 1;
-        }
-    }
-    m
-}
-
-/// The smallest distance between two recorded flights at their common steps.
-fn recorded_separation(a: &[Vec3], b: &[Vec3]) -> Real {
-    a.iter().zip(b).map(|(p, q)| p.distance(*q)).fold(Real::INFINITY, Real::min)
-}
-
 /// Times every drone's path and resolves conflicts ([`crate::timing`]).
 ///
 /// ```
@@ -156,65 +140,29 @@ fn recorded_separation(a: &[Vec3], b: &[Vec3]) -> Real {
 pub fn time_swarm(paths: &SwarmPaths<'_>, limits: TimingLimits) -> TimedSwarm {
     let kinematics = limits.path_limits();
     let r = limits.safety_radius;
-    let flights: Vec<Flight> = paths.flown.iter().map(|p| Flight::new(p, paths.dt_s, limits.max_accel)).collect();
-    let coarse: Vec<usize> = flights.iter().map(|f| coarse_spacing(f, &kinematics)).collect();
-    // One lag for the whole swarm keeps the flown paths' relative timing.
-    let lag = coarse.iter().copied().max().unwrap_or(1);
-    let spacing = |i: usize, level: usize| -> Option<usize> {
-        let m = (coarse[i] >> level.min(usize::BITS as usize - 1)).max(1);
-        (level == 0 || m < (coarse[i] >> (level - 1)).max(1)).then_some(m)
-    };
     let shortened: Vec<Option<TimedTrajectory>> = paths
         .shortened
         .iter()
         .map(|s| s.as_deref().and_then(|points| shortened_trajectory(points, paths.obstacles, r, &kinematics)))
         .collect();
     // No delayed path may end later than the latest flown path or undelayed shortened one.
-    let latest_end_s = flights
-        .iter()
-        .zip(&coarse)
-        .map(|(f, &m)| smoothed(f, m, lag).end_time_s())
-        .chain(shortened.iter().flatten().map(TimedTrajectory::end_time_s))
-        .fold(0.0, Real::max);
-    let certified = |t: &TimedTrajectory| {
-        clear_of_obstacles(t, paths.obstacles, r, Clock::Timed, latest_end_s) && within_limits(t, &kinematics)
-    };
-    // The coarsest certified level of each drone's flown path (the finest when none is).
-    let first_level: Vec<(usize, bool)> = (0..flights.len())
-        .map(|i| {
-            let mut level = 0;
-            loop {
-                let Some(m) = spacing(i, level) else { return (level.saturating_sub(1), false) };
-                if certified(&smoothed(&flights[i], m, lag)) {
-                    return (level, true);
-                }
-                level += 1;
-            }
-        })
-        .collect();
-    let flown = FlownLevels::new(
-        |i, level| {
-            let (first, ok) = first_level[i];
-            let m = spacing(i, first + level)?;
-            let t = smoothed(&flights[i], m, lag);
-            // Level 0 is kept even uncertified (nothing finer is certified either); finer
-            // levels only when certified.
-            (level == 0 && !ok || certified(&t)).then_some(t)
-        },
-        |i, k| recorded_separation(&paths.flown[i], &paths.flown[k]),
-    );
+    let shortened_end = shortened.iter().flatten().map(TimedTrajectory::end_time_s).fold(0.0, Real::max);
+    let flown = FlownSet::new(paths.flown, paths.dt_s, paths.obstacles, r, kinematics, shortened_end);
     let r_limits = ResolveLimits {
         min_distance: 2.0 * r,
         delay_step_s: limits.delay_step_s(),
         max_delay_candidates: 400,
-        latest_end_s,
+        latest_end_s: flown.latest_end_s(),
         work_budget: resolve::WORK_BUDGET,
     };
-    let resolution = resolve(&shortened, &flown, r_limits);
-    let uncertified: Vec<usize> = (0..flights.len())
+    let resolution = resolve(&shortened, &flown.levels(), r_limits);
+    let certified = |t: &TimedTrajectory| {
+        clear_of_obstacles(t, paths.obstacles, r, Clock::Timed, flown.latest_end_s()) && within_limits(t, &kinematics)
+    };
+    let uncertified: Vec<usize> = (0..paths.flown.len())
         .filter(|&i| {
             let t = &resolution.trajectories[i];
-            t.source == PathSource::Flown && !first_level[i].1 && !certified(t)
+            t.source == PathSource::Flown && !flown.certified(i) && !certified(t)
         })
         .collect();
     let min_separation = swarm_min_separation(&resolution.trajectories, limits.reach);

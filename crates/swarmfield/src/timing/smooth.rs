@@ -1,30 +1,39 @@
-//! The flown path, smoothed with the flight's own timing: a uniform cubic B-spline through the
-//! recorded positions.
+//! The flown path, smoothed with the flight's own timing: a cubic B-spline through the recorded
+//! positions.
 //!
 //! The flight is `x_k` at `k dt` (the simulation's steps), with `|x_(k+1) - x_k| <= v_max dt`
 //! and a velocity change of at most `a_max dt` per step (the kinematic model). The smoothed
-//! trajectory is the uniform cubic B-spline with knot spacing `h = m dt` whose control points
-//! are recorded positions, `P_j = z(j h - D)`, with `z` the flight, at rest at `x_0` before it
-//! starts and ended by a braking phase (below), and `D` a lag common to the swarm. Because every
-//! control point is a recorded position:
-//! - **speed**: the velocity's control points `(P_(j+1) - P_j) / h` are mean velocities of the
-//!   flight over `m` steps, so `|v| <= v_max` (the curve's derivative lies in their hull);
-//! - **acceleration**: its control points `(P_(j+2) - 2 P_(j+1) + P_j) / h^2` are differences of
-//!   two such means `h` apart, at most `m a_max dt / h = a_max`;
+//! trajectory is a cubic B-spline ([`super::bspline`]) with knots `q_i` on the steps, delayed
+//! by a lag `D` common to the swarm. Each control point is the flight at its Greville abscissa
+//! `xi_j = (q_(j+1) + q_(j+2) + q_(j+3)) / 3` (the flight is linear between steps, at rest at
+//! `x_0` before it starts and ended by a braking phase, below). Because every control point is
+//! a point of the flight:
+//! - **speed**: the velocity's control points `3 (P_(j+1) - P_j) / (q_(j+4) - q_(j+1))` are mean
+//!   velocities of the flight between two abscissae, so `|v| <= v_max` (the derivative lies in
+//!   their hull);
+//! - **acceleration**: with uniform knots `h = m dt` apart its control points are differences
+//!   of two such means `h` apart, at most `m a_max dt / h = a_max`;
 //! - **rest**: before the lag the control points all equal `x_0` (at rest at the start, with
 //!   zero velocity and acceleration, the spline being twice continuously differentiable), and
 //!   after the braking phase they all equal its end point;
-//! - **swarm**: every drone's curve is the same weighted average (the B-spline basis, with the
-//!   same lag) of its own flight, so relative positions follow the flight's relative positions.
+//! - **swarm**: with the same knots and lag, every drone's curve is the same weighted average of
+//!   its own flight, so relative positions follow the flight's relative positions.
+//!
+//! A B-spline through samples lags curvature by about `h^2 a / 6`. Where the knots are uniform
+//! the control points are **sharpened**, `P_j = x(xi_j) - (x(xi_(j-1)) - 2 x(xi_j) +
+//! x(xi_(j+1))) / 6`, which makes the spline reproduce cubics (an error of order `h^4`), as long
+//! as the control polygon keeps the limits: where a difference of it exceeds `max_speed`,
+//! `max_accel` or `max_jerk`, the points involved go back to their samples, until none does.
+//! Where a piece is not certified clear of an obstacle ([`super::certify`]), its span is split
+//! at its middle step ([`refined`]): the curve follows the flight more closely there only.
 //!
 //! The flight ends when every drone is inside its goal tolerance, some still moving. Each
 //! drone's record is cut where it stays within [`SETTLE_DISTANCE`] of its last position for the
 //! rest of the flight, then brakes along its last velocity by `a_max dt` per step until at rest.
-//! The jerk of a cubic B-spline is constant on each span; with `max_jerk`, `m` grows until it
-//! holds. Clearance and separation are not implied by the construction: the caller certifies
-//! them ([`super::certify`], [`super::separation`]) and refines `m` where needed.
 
-use super::{Piece, TimedTrajectory, piece::COEFFS, trajectory::PathSource};
+use super::blend::PathLimits;
+use super::bspline::CubicSpline;
+use super::{TimedTrajectory, trajectory::PathSource};
 use crate::math::{Real, Vec3};
 use crate::sim::StepClock;
 
@@ -83,46 +92,141 @@ impl Flight {
         self.points.len().saturating_sub(1)
     }
 
-    /// The position at step `k` (at rest before 0 and after the end).
-    fn at(&self, k: isize) -> Vec3 {
-        let last = self.points.len().saturating_sub(1);
-        let i = usize::try_from(k.max(0)).unwrap_or(0).min(last);
-        self.points.get(i).copied().unwrap_or(Vec3::ZERO)
-    }
-}
-
-/// The span count of the smoothed flight with knot spacing `m` steps and lag `lag_steps`.
-fn span_range(flight: &Flight, m: usize, lag_steps: usize) -> (isize, isize) {
-    let m = m as isize;
-    let lag = lag_steps as isize;
-    let steps = flight.steps() as isize;
-    // P_j = z(j m - lag) leaves x_0 at j_a = floor(lag / m) + 1 and reaches the end point for
-    // good at j_b = ceil((steps + lag) / m); span k uses P_(k-1) .. P_(k+2).
-    let j_a = lag.div_euclid(m) + 1;
-    let j_b = (steps + lag + m - 1).div_euclid(m);
-    (j_a - 2, j_b)
-}
-
-/// The smallest knot spacing (in steps, at least 1) that keeps the flight, smoothed with lag
-/// `lag_steps`, within `max_pieces` pieces.
-#[must_use]
-pub fn spacing_for(flight: &Flight, max_pieces: usize, lag_steps: usize) -> usize {
-    let mut m = flight.steps().div_ceil(max_pieces.saturating_sub(3).max(1)).max(1);
-    while m < flight.steps().max(1) {
-        let (lo, hi) = span_range(flight, m, lag_steps.max(m));
-        if usize::try_from(hi - lo + 1).unwrap_or(usize::MAX) <= max_pieces {
-            break;
+    /// The position at step `s` (fractional: linear between steps; at rest before 0 and after
+    /// the end).
+    fn at(&self, s: Real) -> Vec3 {
+        let Some(&last) = self.points.last() else { return Vec3::ZERO };
+        if s <= 0.0 {
+            return self.points[0];
         }
-        m += 1;
+        let k = s.floor();
+        let i = k as usize;
+        if i + 1 >= self.points.len() {
+            return last;
+        }
+        let f = s - k;
+        if f == 0.0 { self.points[i] } else { self.points[i] + (self.points[i + 1] - self.points[i]) * f }
     }
-    m
 }
 
-/// The smoothed flight: the uniform cubic B-spline with knot spacing `m` steps over the
-/// recorded positions lagged by `lag_steps >= m` steps (see the module docs).
+/// Uniform knots `m` steps apart, from well before the start to well after the end: the first
+/// and last spans are rests (their control points all the start or all the end, sharpened ones
+/// included), trimmed from the trajectory.
+#[must_use]
+pub fn uniform_knots(flight: &Flight, m: usize) -> Vec<isize> {
+    let m = m.max(1) as isize;
+    let spans = (flight.steps() as isize + m - 1).div_euclid(m);
+    (-4..=spans + 6).map(|i| i * m).collect()
+}
+
+/// The knots with spans `spans` (indices into the knots: span `k` is `[q_k, q_(k+1)]`) split at
+/// their middle step; `None` when none of them is two steps long or more.
+#[must_use]
+pub fn refined(knots: &[isize], spans: &[usize]) -> Option<Vec<isize>> {
+    let mut out = knots.to_vec();
+    let mut any = false;
+    for &k in spans.iter().rev() {
+        let (a, b) = (knots[k], knots[k + 1]);
+        if b - a >= 2 {
+            out.insert(k + 1, a + (b - a) / 2);
+            any = true;
+        }
+    }
+    any.then_some(out)
+}
+
+/// The smallest uniform knot spacing (in steps, at least 1) that keeps the smoothed flight
+/// within `max_pieces` pieces.
+#[must_use]
+pub fn spacing_for(flight: &Flight, max_pieces: usize) -> usize {
+    // With spacing m the motion spans at most ceil(steps / m) + 3 spans.
+    flight.steps().div_ceil(max_pieces.saturating_sub(3).max(1)).max(1)
+}
+
+/// The control points on `knots`: the flight at the Greville abscissae, sharpened where the
+/// knots are uniform, the window is within the motion and the limits allow (see the module
+/// docs).
+fn control_points(flight: &Flight, knots: &[isize], limits: &PathLimits) -> Vec<Vec3> {
+    let n = knots.len() - 4;
+    let xi = |j: usize| (knots[j + 1] + knots[j + 2] + knots[j + 3]) as Real / 3.0;
+    let samples: Vec<Vec3> = (0..n).map(|j| flight.at(xi(j))).collect();
+    let uniform = |j: usize| {
+        j >= 1 && j + 5 < knots.len() && {
+            let h = knots[j] - knots[j - 1];
+            (j..j + 5).all(|i| knots[i + 1] - knots[i] == h)
+        }
+    };
+    // Not where the window reaches the rests either: the motion starts and ends where the
+    // plain spline's does.
+    let end = flight.steps() as Real;
+    let mut sharp: Vec<bool> = (0..n).map(|j| j + 1 < n && uniform(j) && xi(j - 1) > 0.0 && xi(j + 1) < end).collect();
+    let build = |sharp: &[bool]| -> Vec<Vec3> {
+        (0..n)
+            .map(|j| {
+                if sharp[j] {
+                    let (a, b, c) = (samples[j - 1], samples[j], samples[j + 1]);
+                    b - (a - b * 2.0 + c) / 6.0
+                } else {
+                    samples[j]
+                }
+            })
+            .collect()
+    };
+    let limit = |order: usize| match order {
+        1 => Some(limits.max_speed),
+        2 => Some(limits.max_accel),
+        _ => limits.max_jerk,
+    };
+    let mut points = build(&sharp);
+    // Each round unsharpens at least one point, so this ends (with the plain samples at worst).
+    loop {
+        let spline = CubicSpline { knots: knots.to_vec(), points: points.clone() };
+        let mut changed = false;
+        for order in 1..=3 {
+            let Some(max) = limit(order) else { continue };
+            for (j, q) in spline.derivative_points(order, flight.dt_s).iter().enumerate() {
+                let involved = &mut sharp[j..=(j + order).min(n - 1)];
+                if q.length() > max && involved.iter().any(|&x| x) {
+                    involved.iter_mut().for_each(|x| *x = false);
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return points;
+        }
+        points = build(&sharp);
+    }
+}
+
+/// The smoothed flight on `knots`, lagged by `lag_steps` (at least the first spans' length, so
+/// that it starts at `t >= 0`), and the index of the knot span its first piece covers.
+#[must_use]
+pub fn smoothed_on(
+    flight: &Flight,
+    knots: &[isize],
+    lag_steps: usize,
+    limits: &PathLimits,
+) -> (TimedTrajectory, usize) {
+    let start = flight.at(0.0);
+    let points = control_points(flight, knots, limits);
+    let clock = StepClock::new(flight.dt_s);
+    let spline = CubicSpline { knots: knots.to_vec(), points };
+    match spline.pieces(lag_steps, &clock) {
+        None => (TimedTrajectory::at_rest(PathSource::Flown, start), 0),
+        Some((first, pieces)) => {
+            let start_delay_s = pieces.first().map_or(0.0, |p| p.t0);
+            (TimedTrajectory { source: PathSource::Flown, start_delay_s, start, pieces }, first)
+        }
+    }
+}
+
+/// The smoothed flight with uniform knots `m` steps apart, lagged by `lag_steps >= m` steps
+/// (see the module docs).
 ///
 /// ```
 /// use swarmfield::timing::smooth::{Flight, smoothed};
+/// use swarmfield::timing::blend::PathLimits;
 /// use swarmfield::math::Vec3;
 /// // Accelerating at 2 units/s^2 for 1 s, then cruising at 2 units/s for 2 s.
 /// let dt = 0.05;
@@ -132,56 +236,23 @@ pub fn spacing_for(flight: &Flight, max_pieces: usize, lag_steps: usize) -> usiz
 ///     x.push(x[k - 1] + Vec3::X * v * dt);
 /// }
 /// let flight = Flight::new(&x, dt, 6.0);
-/// let t = smoothed(&flight, 5, 5);
+/// let limits = PathLimits { max_speed: 2.0, max_accel: 6.0, max_jerk: None };
+/// let t = smoothed(&flight, 5, 5, &limits);
 /// assert!(t.max_speed() <= 2.0 + 1e-9);
 /// assert!(t.max_velocity_jump() < 1e-9);
 /// assert!(t.end().distance(*flight.points.last().unwrap()) < 1e-9);
 /// assert!(t.position(0.0) == Vec3::ZERO && t.velocity(0.0) == Vec3::ZERO);
 /// ```
 #[must_use]
-pub fn smoothed(flight: &Flight, m: usize, lag_steps: usize) -> TimedTrajectory {
-    let start = flight.at(0);
-    let m = m.max(1);
-    let lag = lag_steps.max(m);
-    let h = m as Real * flight.dt_s;
-    // Knots on the steps' clean-decimal clock (0.65, not 0.6500000000000001), as the frames.
-    let clock = StepClock::new(flight.dt_s);
-    let knot = |k: isize| clock.time_s(usize::try_from(k).unwrap_or(0) * m);
-    let control = |j: isize| flight.at(j * m as isize - lag as isize);
-    let (lo, hi) = span_range(flight, m, lag);
-    let moving = |k: isize| {
-        let [p0, p1, p2, p3] = [control(k - 1), control(k), control(k + 1), control(k + 2)];
-        !(p0 == p1 && p1 == p2 && p2 == p3)
-    };
-    // Constant spans before the first motion and after the last are the rests at the ends;
-    // those in between are holds and stay, so the pieces are contiguous.
-    let (Some(lo), Some(hi)) = ((lo..=hi).find(|&k| moving(k)), (lo..=hi).rev().find(|&k| moving(k))) else {
-        return TimedTrajectory::at_rest(PathSource::Flown, start);
-    };
-    let mut pieces = Vec::new();
-    for k in lo..=hi {
-        let [p0, p1, p2, p3] = [control(k - 1), control(k), control(k + 1), control(k + 2)];
-        // The span's Bézier control points ((p0 + 4 p1 + p2) / 6, (2 p1 + p2) / 3, ...), written
-        // as offsets so that equal neighbours give the point itself, bit for bit (the rests),
-        // then its power coefficients in tau = t - k h.
-        let b0 = p1 + (p0 - p1 * 2.0 + p2) / 6.0;
-        let b1 = p1 + (p2 - p1) / 3.0;
-        let b2 = p2 + (p1 - p2) / 3.0;
-        let b3 = p2 + (p1 - p2 * 2.0 + p3) / 6.0;
-        let mut coeffs = [Vec3::ZERO; COEFFS];
-        coeffs[0] = b0;
-        coeffs[1] = (b1 - b0) * (3.0 / h);
-        coeffs[2] = (b2 - b1 * 2.0 + b0) * (3.0 / (h * h));
-        coeffs[3] = (b3 - b2 * 3.0 + b1 * 3.0 - b0) / (h * h * h);
-        pieces.push(Piece { t0: knot(k), t1: knot(k + 1), coeffs });
-    }
-    let start_delay_s = pieces.first().map_or(0.0, |p| p.t0);
-    TimedTrajectory { source: PathSource::Flown, start_delay_s, start, pieces }
+pub fn smoothed(flight: &Flight, m: usize, lag_steps: usize, limits: &PathLimits) -> TimedTrajectory {
+    smoothed_on(flight, &uniform_knots(flight, m), lag_steps.max(m), limits).0
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const LIMITS: PathLimits = PathLimits { max_speed: 2.0, max_accel: 6.0, max_jerk: None };
 
     /// A wiggly flight within the kinematic limits: accelerations of a_max in turning
     /// directions, speed clamped.
@@ -206,7 +277,7 @@ mod tests {
     fn smoothing_keeps_the_kinematic_limits() {
         for &(steps, m) in &[(200, 4), (300, 9), (97, 1), (50, 50)] {
             let flight = Flight::new(&wiggly(steps, 0.05), 0.05, 6.0);
-            let t = smoothed(&flight, m, m);
+            let t = smoothed(&flight, m, m, &LIMITS);
             assert!(t.max_speed() <= 2.0 * (1.0 + 1e-9), "{m}: speed {}", t.max_speed());
             let accel = t.max_derivative(2);
             assert!(accel <= 6.0 * (1.0 + 1e-9), "{m}: accel {accel}");
@@ -216,12 +287,57 @@ mod tests {
         }
     }
 
+    /// Largest distance between the smoothed curve and the flight it follows (lagged), at the
+    /// flight's steps, away from its start and end (where both splines are plain).
+    fn deviation(t: &TimedTrajectory, flight: &Flight, lag: usize) -> f64 {
+        (3 * lag..flight.points.len() - 3 * lag)
+            .map(|k| t.position((k + lag) as f64 * flight.dt_s).distance(flight.points[k]))
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn sharpening_follows_the_flight_closer_within_the_limits() {
+        // A circle of radius 3 at up to 1 unit/s, the speed ramping up from rest over 2 s.
+        let dt = 0.05;
+        let mut angle = 0.0_f64;
+        let circle: Vec<Vec3> = (0..400)
+            .map(|k| {
+                angle += (f64::from(k) * dt / 2.0).min(1.0) * dt / 3.0;
+                Vec3::new(3.0 * angle.cos(), 3.0 * angle.sin(), 1.0)
+            })
+            .collect();
+        let flight = Flight::new(&circle, dt, 6.0);
+        let knots = uniform_knots(&flight, 20);
+        let sharp = smoothed_on(&flight, &knots, 20, &LIMITS).0;
+        // Limits that refuse any sharpening leave the plain samples.
+        let plain = smoothed_on(&flight, &knots, 20, &PathLimits { max_speed: 0.0, ..LIMITS }).0;
+        let (ds, dp) = (deviation(&sharp, &flight, 20), deviation(&plain, &flight, 20));
+        assert!(ds < 0.5 * dp, "sharpened {ds} against plain {dp}");
+        assert!(sharp.max_speed() <= 2.0 * (1.0 + 1e-9) && sharp.max_derivative(2) <= 6.0 * (1.0 + 1e-9));
+        assert_eq!(sharp.end_time_s(), plain.end_time_s(), "the rests are the plain spline's");
+        assert_eq!(sharp.start_delay_s, plain.start_delay_s);
+    }
+
+    #[test]
+    fn refining_a_span_splits_it_at_its_middle_step() {
+        let knots = vec![0, 4, 8, 9, 12];
+        assert_eq!(refined(&knots, &[0, 2]), Some(vec![0, 2, 4, 8, 9, 12]));
+        assert_eq!(refined(&knots, &[2]), None, "a one-step span cannot be split");
+        let flight = Flight::new(&wiggly(200, 0.05), 0.05, 6.0);
+        let coarse = uniform_knots(&flight, 10);
+        let fine = refined(&coarse, &[8, 9]).unwrap();
+        let (a, b) = (smoothed_on(&flight, &coarse, 10, &LIMITS).0, smoothed_on(&flight, &fine, 10, &LIMITS).0);
+        assert_eq!(b.pieces.len(), a.pieces.len() + 2);
+        assert!(b.max_velocity_jump() < 1e-9 && b.max_position_gap() < 1e-9);
+        assert!(b.max_speed() <= 2.0 * (1.0 + 1e-9));
+    }
+
     #[test]
     fn spacing_fits_the_piece_budget() {
         let flight = Flight::new(&wiggly(1055, 0.05), 0.05, 6.0);
         for budget in [31, 20, 8] {
-            let m = spacing_for(&flight, budget, 0);
-            let t = smoothed(&flight, m, m);
+            let m = spacing_for(&flight, budget);
+            let t = smoothed(&flight, m, m, &LIMITS);
             assert!(t.pieces.len() <= budget, "{budget}: {} pieces", t.pieces.len());
         }
     }
@@ -229,7 +345,7 @@ mod tests {
     #[test]
     fn a_common_lag_starts_later_drones_at_rest() {
         let flight = Flight::new(&wiggly(100, 0.05), 0.05, 6.0);
-        let t = smoothed(&flight, 3, 9);
+        let t = smoothed(&flight, 3, 9, &LIMITS);
         assert!(t.start_delay_s > 0.0);
         assert_eq!(t.position(t.start_delay_s), flight.points[0]);
     }
