@@ -11,6 +11,11 @@
 //!   `src/genTrajectory.cpp`: a headerless `x,y,z` file in, a polynomial CSV out) and it must
 //!   succeed. The binary is `$SWARMFIELD_GENTRAJECTORY` or `genTrajectory` on the PATH; without
 //!   it the test is skipped with a message (CI cannot install it from a registry).
+//! - **uav_trajectories' `uav_trajectory.py`** (what Crazyswarm loads a trajectory with,
+//!   `Trajectory.loadcsv`, from the same source): every `crazyswarm` file of a run loads, and its
+//!   own evaluation at 100 Hz is timed.json's curve. The checkout is
+//!   `$SWARMFIELD_UAV_TRAJECTORIES` (its `scripts/` holds the module), numpy in
+//!   `$SWARMFIELD_PYTHON`; without them the test is skipped with a message.
 
 use assert_cmd::Command;
 use serde_json::Value;
@@ -150,4 +155,61 @@ fn issue15_every_waypoints_file_feeds_gentrajectory() {
         }
     }
     assert!(files >= 50, "{files} files");
+}
+
+#[test]
+fn issue15_crazyswarm_files_load_in_uav_trajectory_py_as_the_same_curves() {
+    let Some(checkout) = std::env::var_os("SWARMFIELD_UAV_TRAJECTORIES") else {
+        eprintln!("skipping: no $SWARMFIELD_UAV_TRAJECTORIES (a uav_trajectories checkout)");
+        return;
+    };
+    let scripts = Path::new(&checkout).join("scripts");
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("swap");
+    run_into("swap", &dir);
+    swarmfield().arg("export").arg(&dir).args(["--format", "crazyswarm"]).assert().success();
+    // Evaluates every file with uav_trajectory.Trajectory and prints, per drone, its piece
+    // count, its duration and the positions at 100 Hz.
+    let script = r#"
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import uav_trajectory
+out = {}
+for path in sys.argv[2:]:
+    t = uav_trajectory.Trajectory()
+    t.loadcsv(path)
+    n = int(t.duration * 100)
+    out[path] = {"pieces": len(t.polynomials), "duration": float(t.duration),
+                 "positions": [t.eval(k / 100.0).pos.tolist() for k in range(n + 1) if k / 100.0 < t.duration]}
+print(json.dumps(out))
+"#;
+    let files: Vec<PathBuf> = {
+        let mut f: Vec<PathBuf> =
+            std::fs::read_dir(dir.join("crazyswarm")).unwrap().map(|e| e.unwrap().path()).collect();
+        f.sort();
+        f
+    };
+    let out = std::process::Command::new(python()).arg("-c").arg(script).arg(&scripts).args(&files).output().unwrap();
+    if !out.status.success() && String::from_utf8_lossy(&out.stderr).contains("No module named") {
+        eprintln!(
+            "skipping: {} cannot import uav_trajectory or numpy: {}",
+            python(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        return;
+    }
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let evaluated: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let timed: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("timed.json")).unwrap()).unwrap();
+    for (file, drone) in files.iter().zip(timed["drones"].as_array().unwrap()) {
+        let t: swarmfield::timing::TimedTrajectory = serde_json::from_value(drone.clone()).unwrap();
+        let e = &evaluated[file.to_str().unwrap()];
+        assert!(e["pieces"].as_u64().unwrap() <= 31, "{}", file.display());
+        assert!((e["duration"].as_f64().unwrap() - t.end_time_s()).abs() < 1e-9, "{}", file.display());
+        for (k, p) in e["positions"].as_array().unwrap().iter().enumerate() {
+            let p = swarmfield::math::Vec3::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap(), p[2].as_f64().unwrap());
+            let time = k as f64 / 100.0;
+            assert!(p.distance(t.position(time)) < 1e-9, "{} at {time}: {p}", file.display());
+        }
+    }
 }

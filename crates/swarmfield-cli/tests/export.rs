@@ -158,7 +158,7 @@ fn issue15_qgc_plans_take_off_keep_the_pace_wait_and_land() {
         }
         assert!(waypoints >= 2, "{id}");
         // The holds and leg speeds reproduce the timed plan's duration (speeds are written to
-        // the cm/s).
+        // the mm/s).
         assert!(
             (clock - t.end_time_s()).abs() < 0.01 * t.end_time_s() + 0.05,
             "{id}: {clock} s against {} s",
@@ -581,7 +581,7 @@ fn issue11_exports_write_fixed_millimetre_and_millisecond_precision() {
                 assert!(places(&p[6]) <= 3 && places(&item["Altitude"]) <= 3, "{id}: {p:?}");
                 assert!(places(&p[0]) <= 3, "{id}: hold {p:?}");
             } else {
-                assert!(places(&p[1]) <= 2, "{id}: speed {p:?}");
+                assert!(places(&p[1]) <= 3, "{id}: speed {p:?}");
             }
         }
         let home = plan["mission"]["plannedHomePosition"].as_array().unwrap();

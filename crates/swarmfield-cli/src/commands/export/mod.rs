@@ -19,10 +19,10 @@
 //!
 //! **Precision.** `csv`, `waypoints-csv` and `qgc-plan` write fixed precision, so that a file
 //! never shows binary noise such as `4.999999999999999` for 5: positions, altitudes and lengths
-//! in metres with 3 decimals (mm), times in seconds with 3 decimals (ms), velocities in m/s with
-//! 3 decimals (mm/s), speeds in m/s with 2 decimals, latitude and longitude in degrees with 9
-//! decimals (about 0.1 mm). `crazyswarm` and `json` write full precision: their pieces are the
-//! exact, certified ones.
+//! in metres with 3 decimals (mm), times in seconds with 3 decimals (ms), velocities and speeds
+//! in m/s with 3 decimals (mm/s), latitude and longitude in degrees with 9 decimals (about
+//! 0.1 mm). `crazyswarm` and `json` write full precision: their pieces are the exact, certified
+//! ones.
 
 mod crazyswarm;
 mod folder;

@@ -12,10 +12,10 @@
 //! The mission, in order:
 //! 1. `MAV_CMD_NAV_TAKEOFF` (22) to the start's altitude, above the start;
 //! 2. `MAV_CMD_DO_CHANGE_SPEED` (178) to the speed of the first leg, then one after every
-//!    waypoint whose next leg's planned speed differs from the current one by more than 1 cm/s:
-//!    the planned speed of a leg is its length over the time the timed trajectory takes for it,
-//!    so the vehicle keeps the plan's pace (the deconfliction of delays and slower flights
-//!    survives the export);
+//!    waypoint whose next leg's planned speed (to the mm/s) differs from the current one: the
+//!    planned speed of a leg is its length over the time the timed trajectory takes for it, so
+//!    the vehicle keeps the plan's pace (the deconfliction of delays and slower flights survives
+//!    the export);
 //! 3. one `MAV_CMD_NAV_WAYPOINT` (16) per waypoint of the timed trajectory ([`super::route`]),
 //!    hold time (param 1) its wait there (the start delay at the first), acceptance radius
 //!    (param 2) the goal tolerance, yaw free (NaN, written `null` as QGroundControl does);
@@ -50,8 +50,6 @@ const FRAME_GLOBAL_RELATIVE_ALT: u32 = 3;
 const FIRMWARE_PX4: u32 = 12;
 /// MAV_TYPE_QUADROTOR.
 const VEHICLE_QUADROTOR: u32 = 2;
-/// Speed changes smaller than this are not written (m/s).
-const SPEED_STEP: f64 = 0.01;
 
 /// A geodetic origin: degrees, and metres above mean sea level.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -143,7 +141,7 @@ pub fn qgc_plan(r: &ResultDir, i: usize, origin: Origin, end: MissionEnd) -> Str
     let leg_speed = |k: usize| {
         let (a, b) = (route[k], route[k + 1]);
         let time = b.arrive_s - (a.arrive_s + a.hold_s);
-        rounded(if time > 0.0 { a.position.distance(b.position) / time } else { params.max_speed }, 2)
+        rounded(if time > 0.0 { a.position.distance(b.position) / time } else { params.max_speed }, m)
     };
     let mut items: Vec<Value> = Vec::new();
     let mut push = |command: u32, frame: u32, p: [Value; 7]| {
@@ -154,7 +152,7 @@ pub fn qgc_plan(r: &ResultDir, i: usize, origin: Origin, end: MissionEnd) -> Str
     push(NAV_TAKEOFF, FRAME_GLOBAL_RELATIVE_ALT, [json!(0.0), json!(0.0), json!(0.0), Value::Null, lat, lon, alt]);
     // The speed of leg k (waypoint k to k + 1) is set once waypoint k is reached; the first
     // leg's right after the takeoff (the start waypoint is where the takeoff ends).
-    let cruise = if route.len() > 1 { leg_speed(0) } else { rounded(params.max_speed, 2) };
+    let cruise = if route.len() > 1 { leg_speed(0) } else { rounded(params.max_speed, m) };
     let speed_item = |speed: f64| [json!(1), json!(speed), json!(-1), json!(0), json!(0), json!(0), json!(0)];
     push(DO_CHANGE_SPEED, FRAME_MISSION, speed_item(cruise));
     let mut speed = cruise;
@@ -168,7 +166,7 @@ pub fn qgc_plan(r: &ResultDir, i: usize, origin: Origin, end: MissionEnd) -> Str
         );
         if k > 0 && k + 1 < route.len() {
             let s = leg_speed(k);
-            if (s - speed).abs() > SPEED_STEP {
+            if s != speed {
                 push(DO_CHANGE_SPEED, FRAME_MISSION, speed_item(s));
                 speed = s;
             }
