@@ -6,7 +6,7 @@
 //! formation with spacings of their own would drift apart or together). The spacing is the one
 //! the longest flight needs for the piece budget ([`super::MAX_PIECES`], the start delay's rest
 //! included), widened until `max_jerk` holds. A piece that is not certified clear has its span
-//! split ([`flown_path`]); when that takes a drone over the budget, the whole swarm starts again
+//! split at its middle step; when that takes a drone over the budget, the whole swarm starts again
 //! from a coarser spacing that leaves room for it ([`RESERVES`]). Level `l` of a drone halves its
 //! spacing `l` times from its coarsest certified one: the resolver's last means against a
 //! conflict between two flown paths.
