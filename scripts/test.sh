@@ -1,27 +1,32 @@
 #!/usr/bin/env bash
 # Runs every test of the project: the Rust workspace (unit, property, integration and doc
-# tests) and the browser tests of the replay page. Installs what the tests need when it is
-# missing (Debian's chromium, playwright-core from npm, mavsdk and pymavlink from PyPI), so it
-# works on a fresh machine.
+# tests), the Python package's tests and the browser tests of the replay page. Installs what
+# they need when it is missing (a virtual environment with numpy, pytest, maturin, mavsdk and
+# pymavlink from PyPI; Debian's chromium, playwright-core from npm), so it works on a fresh
+# machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# MAVSDK-Python and pymavlink for the plan-import test (crates/swarmfield-cli/tests/consumers.rs),
-# in a virtual environment under target/ unless $SWARMFIELD_PYTHON is given. Without them the
-# test skips (and fails under CI=true).
-if [ -z "${SWARMFIELD_PYTHON:-}" ] && command -v python3 >/dev/null; then
-  venv=target/test-python
-  if ! "$venv/bin/python" -c 'import mavsdk, pymavlink' 2>/dev/null; then
-    python3 -m venv "$venv" && "$venv/bin/pip" install --quiet mavsdk pymavlink ||
-      echo "scripts/test.sh: could not install mavsdk and pymavlink into $venv" >&2
-  fi
-  if [ -x "$venv/bin/python" ]; then
-    export SWARMFIELD_PYTHON="$PWD/$venv/bin/python"
-  fi
+# One virtual environment under target/ for the Python the tests use, with what they need from
+# PyPI: numpy, pytest and maturin for the Python package (crates/swarmfield-py), mavsdk and
+# pymavlink for the plan-import test (crates/swarmfield-cli/tests/consumers.rs, which skips
+# without them, and fails under CI=true). A $SWARMFIELD_PYTHON given is used for the latter.
+venv=target/pyenv
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
 fi
+"$venv/bin/python" -m pip install -q --disable-pip-version-check numpy pytest "maturin>=1.9.4,<2" mavsdk pymavlink
+export SWARMFIELD_PYTHON="${SWARMFIELD_PYTHON:-$PWD/$venv/bin/python}"
 
 cargo test --workspace --all-targets --locked
 cargo test --workspace --doc --locked
+
+# The Python package (crates/swarmfield-py): built into a virtual environment under target/
+# with what its tests need from PyPI (numpy, pytest, maturin), then its pytest suite, which
+# also compares `plan` with the release binary's `run --json`.
+cargo build --release --locked -q -p swarmfield-cli
+"$venv/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps ./crates/swarmfield-py
+"$venv/bin/python" -m pytest -q crates/swarmfield-py/tests
 
 if [ -f tests/browser/package.json ]; then
   if [ ! -x /usr/bin/chromium ] && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then

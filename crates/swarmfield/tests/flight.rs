@@ -26,12 +26,14 @@ fn online_loop(mut planner: Planner, s: &Scenario) -> Vec<(Vec<Vec3>, Vec<Vec3>)
     let mut commands = Vec::new();
     let done = |x: &[Vec3]| x.iter().zip(&s.drones).all(|(p, d)| p.distance(d.goal) <= s.params.goal_tolerance);
     let mut step = 0;
+    let mut t = 0.0;
     while !done(&x) && step < s.params.max_steps {
-        planner.command(&x, &v, &mut commands).unwrap();
-        for ((p, vel), &c) in x.iter_mut().zip(&mut v).zip(&commands) {
-            *vel = c;
-            *p += c * dt;
+        planner.command(t, &x, &v, &mut commands).unwrap();
+        for ((p, vel), c) in x.iter_mut().zip(&mut v).zip(&commands) {
+            *vel = c.velocity;
+            *p += c.velocity * dt;
         }
+        t += dt;
         step += 1;
         frames.push((x.clone(), v.clone()));
     }
@@ -99,8 +101,8 @@ fn crossing_straightened_paths_conflict_and_are_resolved() {
 
 /// Everything the timed trajectories promise, checked from outside the timing code: within the
 /// limits, no jump of position or velocity, at rest at both ends, within the piece budget,
-/// clear of every obstacle at 200 Hz, and (when the flight did not collide) `2 r` apart over
-/// continuous time and at dense samples.
+/// clear of every obstacle at 200 Hz, and (when the flight did not collide) `r_i + r_k` apart over
+/// continuous time and at dense samples; each drone by its own limits (`Drone::limits`).
 fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String> {
     let timed = out.timed.as_ref().ok_or("no timed trajectories")?;
     let p = s.params;
@@ -108,8 +110,9 @@ fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String
     let last = out.trajectory.frames.last().ok_or("no frames")?;
     for (i, t) in timed.trajectories.iter().enumerate() {
         let id = &s.drones[i].id;
+        let own = s.drones[i].limits;
         let tol = 1.0 + LIMIT_TOLERANCE;
-        if t.max_speed() > p.max_speed * tol || t.max_derivative(2) > p.max_accel * tol {
+        if t.max_speed() > own.max_speed * tol || t.max_derivative(2) > own.max_accel * tol {
             return Err(format!("{id}: speed {} accel {}", t.max_speed(), t.max_derivative(2)));
         }
         if t.max_velocity_jump() > 1e-9 || t.max_position_gap() > 1e-9 {
@@ -130,7 +133,7 @@ fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String
         // It ends at rest where the flight ended, or past it by the braking of its last speed.
         let frames = &out.trajectory.frames;
         let v_end = frames[frames.len() - 1].positions[i] - frames[frames.len().saturating_sub(2)].positions[i];
-        let braking = (v_end.length() / p.dt).powi(2) / (2.0 * p.max_accel) + p.max_accel * p.dt * p.dt;
+        let braking = (v_end.length() / p.dt).powi(2) / (2.0 * own.max_accel) + own.max_accel * p.dt * p.dt;
         let off = t.end().distance(last.positions[i]);
         if off > 1e-3 + braking || t.velocity(t.end_time_s()) != Vec3::ZERO {
             return Err(format!("{id}: ends {off} from the flight's end"));
@@ -141,7 +144,7 @@ fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String
                 let time = k as f64 / 200.0;
                 let x = t.position(time);
                 for o in &obstacles {
-                    let d = o.shape_at(time).distance(x).distance - p.safety_radius;
+                    let d = o.shape_at(time).distance(x).distance - own.safety_radius;
                     if d < -1e-9 {
                         return Err(format!("{id}: clearance {d} at {time}"));
                     }
@@ -159,7 +162,7 @@ fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String
             for k in i + 1..n {
                 let (a, b) = (&timed.trajectories[i], &timed.trajectories[k]);
                 let (d, _) = min_separation(a, b);
-                if d < 2.0 * p.safety_radius {
+                if d < s.drones[i].limits.safety_radius + s.drones[k].limits.safety_radius {
                     return Err(format!("pair {i} {k}: {d}"));
                 }
                 closest = closest.min(d);
@@ -271,11 +274,12 @@ fn online_api_rejects_bad_parts_naming_the_field() {
     let mut with_ball = Planner::from_parts(vec![Vec3::X * 5.0], Vec::new(), p, 1).unwrap();
     with_ball.set_obstacles(vec![ball]).unwrap();
     let mut c2 = Vec::new();
-    with_ball.command(&[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c2).unwrap();
+    with_ball.command(0.0, &[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c2).unwrap();
     let mut without = Planner::from_parts(vec![Vec3::X * 5.0], Vec::new(), p, 1).unwrap();
     let mut c3 = Vec::new();
-    without.command(&[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c3).unwrap();
-    assert!(c2[0].x < c3[0].x, "the obstacle ahead slows the drone: {} vs {}", c2[0].x, c3[0].x);
+    without.command(0.0, &[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c3).unwrap();
+    let (with, free) = (c2[0].velocity.x, c3[0].velocity.x);
+    assert!(with < free, "the obstacle ahead slows the drone: {with} vs {free}");
 }
 
 /// Issue 15: on every bundled scene and every method the timed trajectories keep all their
@@ -351,4 +355,28 @@ fn issue15_max_jerk_bounds_every_timed_trajectory() {
     let text = "[planner]\nmax_jerk = -1.0\n[[drones]]\nstart = [0.0, 0.0, 0.0]\ngoal = [1.0, 0.0, 0.0]\n";
     let err = Scenario::from_str_as(text, Format::Toml, "jerk.toml").unwrap_err().to_string();
     assert!(err.contains("planner.max_jerk") && err.contains("-1"), "{err}");
+}
+
+/// Per-drone limits (the `[[drones]]` keys): each timed trajectory keeps its own drone's speed,
+/// acceleration and radius, and each pair the sum of its radii, on a crossing through the centre
+/// where one large, slow drone meets three of the planner's.
+#[test]
+fn timed_trajectories_keep_each_drones_own_limits() {
+    let mut text = String::from("name = \"mixed\"\nseed = 2\n[planner]\nmethod = \"full\"\nmax_steps = 4000\n");
+    for i in 0..4 {
+        let a = std::f64::consts::FRAC_PI_2 * f64::from(i);
+        let (c, s) = (8.0 * a.cos(), 8.0 * a.sin());
+        let _ = write!(text, "[[drones]]\nstart = [{c}, {s}, 5.0]\ngoal = [{}, {}, 5.0]\n", -c, -s);
+        if i == 0 {
+            text.push_str("safety_radius = 1.0\nmax_speed = 1.0\nmax_accel = 2.0\n");
+        }
+    }
+    let s = Scenario::from_str_as(&text, Format::Toml, "mixed.toml").unwrap();
+    assert!(s.drones[0].limits.max_speed < s.params.max_speed, "the test needs a slower drone");
+    assert!(s.drones[0].limits.safety_radius > s.params.safety_radius, "and a larger one");
+    let out = plan(&s);
+    assert!(out.report.success, "{:?}", out.report.termination);
+    check_timed(&s, &out).unwrap();
+    let slow = &out.timed.as_ref().unwrap().trajectories[0];
+    assert!(slow.max_speed() <= 1.0 * (1.0 + LIMIT_TOLERANCE), "{}", slow.max_speed());
 }

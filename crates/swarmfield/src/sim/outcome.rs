@@ -41,7 +41,7 @@ impl Simulation {
                     shortcut(
                         &trajectory.path(i),
                         self.planner.all_obstacles(),
-                        params.safety_radius,
+                        self.planner.limits()[i].safety_radius,
                         params.shortcut_buffer,
                     )
                 })
@@ -130,20 +130,19 @@ impl Simulation {
                     .map(|s| s.points.clone())
             })
             .collect();
-        let limits = TimingLimits {
-            safety_radius: params.safety_radius,
-            max_speed: params.max_speed,
-            max_accel: params.max_accel,
-            max_jerk: params.max_jerk,
-            reach: params.influence_distance + 2.0 * params.safety_radius,
-        };
+        // Each drone keeps its own limits; a pair keeps the sum of its radii apart.
+        let limits = self.planner.limits();
+        let largest_radius = limits.iter().map(|l| l.safety_radius).fold(params.safety_radius, Real::max);
+        let timing =
+            TimingLimits { max_jerk: params.max_jerk, reach: params.influence_distance + 2.0 * largest_radius };
         let paths = SwarmPaths {
             shortened: &via_points,
             flown: &flown,
+            limits,
             dt_s: params.dt,
             obstacles: self.planner.all_obstacles(),
         };
-        time_swarm(&paths, limits)
+        time_swarm(&paths, timing)
     }
 
     /// The swarm-wide figures: sums and extremes over the drones' reports, and the metrics'

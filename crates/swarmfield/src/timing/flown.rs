@@ -94,8 +94,8 @@ pub struct FlownSet<'a> {
     flights: Vec<Flight>,
     recorded: &'a [Vec<Vec3>],
     obstacles: &'a [Obstacle],
-    safety_radius: Real,
-    limits: PathLimits,
+    radii: &'a [Real],
+    limits: &'a [PathLimits],
     spacing: usize,
     lag: usize,
     latest_end_s: Real,
@@ -103,22 +103,24 @@ pub struct FlownSet<'a> {
 }
 
 impl<'a> FlownSet<'a> {
-    /// The flown paths of the recorded flights `recorded` (every `dt_s`), certified against
-    /// `obstacles` until the last of them ends or `later_than_s`, whichever is later.
+    /// The flown paths of the recorded flights `recorded` (every `dt_s`; drone `i` has radius
+    /// `radii[i]` and limits `limits[i]`), certified against `obstacles` until the last of them
+    /// ends or `later_than_s`, whichever is later.
     pub fn new(
         recorded: &'a [Vec<Vec3>],
         dt_s: Real,
         obstacles: &'a [Obstacle],
-        safety_radius: Real,
-        limits: PathLimits,
+        radii: &'a [Real],
+        limits: &'a [PathLimits],
         later_than_s: Real,
     ) -> Self {
-        let flights: Vec<Flight> = recorded.iter().map(|p| Flight::new(p, dt_s, limits.max_accel)).collect();
+        let flights: Vec<Flight> =
+            recorded.iter().zip(limits).map(|(p, l)| Flight::new(p, dt_s, l.max_accel)).collect();
         let mut set = Self {
             flights,
             recorded,
             obstacles,
-            safety_radius,
+            radii,
             limits,
             spacing: 1,
             lag: 1,
@@ -127,12 +129,13 @@ impl<'a> FlownSet<'a> {
         };
         for (k, reserve) in RESERVES.iter().enumerate() {
             let budget = MAX_PIECES - 1 - reserve;
-            set.spacing = set.flights.iter().map(|f| coarse_spacing(f, budget, &limits)).max().unwrap_or(1);
+            set.spacing = set.flights.iter().zip(limits).map(|(f, l)| coarse_spacing(f, budget, l)).max().unwrap_or(1);
             set.lag = set.spacing;
             set.latest_end_s = set
                 .flights
                 .iter()
-                .map(|f| smoothed(f, set.spacing, set.lag, &limits).end_time_s())
+                .zip(limits)
+                .map(|(f, l)| smoothed(f, set.spacing, set.lag, l).end_time_s())
                 .fold(later_than_s, Real::max);
             set.base = (0..set.flights.len()).map(|i| set.first_certified(i)).collect();
             if k + 1 == RESERVES.len() || set.base.iter().all(|b| pieces_needed(&b.path) <= MAX_PIECES) {
@@ -148,13 +151,13 @@ impl<'a> FlownSet<'a> {
         (level == 0 || at(level) < at(level - 1)).then(|| at(level))
     }
 
-    fn uncleared(&self, t: &TimedTrajectory) -> Option<Vec<usize>> {
-        uncleared_pieces(t, self.obstacles, self.safety_radius, Clock::Timed, self.latest_end_s)
+    fn uncleared(&self, i: usize, t: &TimedTrajectory) -> Option<Vec<usize>> {
+        uncleared_pieces(t, self.obstacles, self.radii[i], Clock::Timed, self.latest_end_s)
     }
 
     /// Drone `i`'s flown path at spacing `m`, and whether it is certified clear.
     fn path(&self, i: usize, m: usize) -> (TimedTrajectory, bool) {
-        flown_path(&self.flights[i], m, self.lag, &self.limits, |t| self.uncleared(t))
+        flown_path(&self.flights[i], m, self.lag, &self.limits[i], |t| self.uncleared(i, t))
     }
 
     /// The coarsest level of drone `i` that is certified clear (the finest when none is).
@@ -269,7 +272,7 @@ mod tests {
         let y: Vec<Vec3> = x[..x.len() - 40].iter().map(|p| *p + Vec3::Z * 3.0).collect();
         let recorded = vec![x, y];
         let obstacles = [ball];
-        let set = FlownSet::new(&recorded, 0.05, &obstacles, 0.5, LIMITS, 0.0);
+        let set = FlownSet::new(&recorded, 0.05, &obstacles, &[0.5, 0.5], &[LIMITS, LIMITS], 0.0);
         let levels = set.levels();
         let (a, b) = (levels.level(0, 0).unwrap(), levels.level(1, 0).unwrap());
         assert!(set.certified(0) && set.certified(1));

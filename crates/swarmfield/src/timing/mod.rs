@@ -15,8 +15,8 @@
 //!    relative positions.
 //! 3. **Certificates** ([`certify`], [`separation`], both on Bézier control points and
 //!    de Casteljau subdivision): the limits, the clearance (`>= 0`) to every obstacle and world
-//!    surface along the whole curve, and the separation (`>= 2 r`) of every pair. Nothing is
-//!    sampled.
+//!    surface along the whole curve, and the separation (`>= r_i + r_k`, the sum of the two
+//!    drones' safety radii) of every pair. Nothing is sampled.
 //! 4. **Resolving** ([`mod@resolve`]): conflicts between drones are removed by start delays and
 //!    time stretches of shortened paths, then by the flown path, then by a finer smoothing of
 //!    the flown path. No delayed or stretched path may end later than the flown paths do.
@@ -40,6 +40,7 @@ pub use trajectory::{LIMIT_TOLERANCE, PathSource, TimedTrajectory};
 
 use crate::math::{Real, Vec3};
 use crate::obstacle::Obstacle;
+use crate::params::DroneLimits;
 use crate::shortcut::segment_clearance;
 use blend::{PathLimits, along_path};
 use certify::{Clock, clear_of_obstacles, within_limits};
@@ -57,34 +58,15 @@ pub const MAX_PIECES: usize = 31;
 /// trajectory is certified clear (0 stops at every corner).
 const BLEND_SHARES: [Real; 4] = [0.9, 0.5, 0.25, 0.0];
 
-/// Limits of the timed trajectories.
+/// The swarm-wide limits of the timed trajectories (each drone's own speed, acceleration and
+/// radius are in [`SwarmPaths::limits`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimingLimits {
-    /// Safety radius `r` (units): drones keep `2 r` apart and `r` from every obstacle surface.
-    pub safety_radius: Real,
-    /// Speed limit (units/s).
-    pub max_speed: Real,
-    /// Acceleration limit (units/s^2).
-    pub max_accel: Real,
     /// Jerk limit (units/s^3), if any.
     pub max_jerk: Option<Real>,
     /// Pairs whose trajectories never come within this distance are not measured for the
-    /// reported minimum separation (units; the influence distance plus `2 r`).
+    /// reported minimum separation (units; the influence distance plus twice the largest radius).
     pub reach: Real,
-}
-
-impl TimingLimits {
-    /// Start delays are multiples of the time to cross one drone diameter at full speed.
-    #[must_use]
-    pub fn delay_step_s(&self) -> Real {
-        (2.0 * self.safety_radius / self.max_speed).max(1e-3)
-    }
-
-    /// The kinematic part.
-    #[must_use]
-    pub fn path_limits(&self) -> PathLimits {
-        PathLimits { max_speed: self.max_speed, max_accel: self.max_accel, max_jerk: self.max_jerk }
-    }
 }
 
 /// What the swarm flew and may fly.
@@ -94,10 +76,27 @@ pub struct SwarmPaths<'a> {
     pub shortened: &'a [Option<Vec<Vec3>>],
     /// Drone `i`'s recorded positions, every `dt_s` from `t = 0`.
     pub flown: &'a [Vec<Vec3>],
+    /// Drone `i`'s limits: it keeps `max_speed` and `max_accel`, its `safety_radius` from every
+    /// obstacle surface, and `r_i + r_k` from drone `k`.
+    pub limits: &'a [DroneLimits],
     /// The recording step (s).
     pub dt_s: Real,
     /// Every obstacle and world surface.
     pub obstacles: &'a [Obstacle],
+}
+
+impl SwarmPaths<'_> {
+    /// Drone `i`'s kinematic limits, with the swarm's jerk limit.
+    fn kinematics(&self, i: usize, limits: &TimingLimits) -> PathLimits {
+        let l = self.limits[i];
+        PathLimits { max_speed: l.max_speed, max_accel: l.max_accel, max_jerk: limits.max_jerk }
+    }
+
+    /// Start delays are multiples of the time the slowest, largest drone takes to cross its own
+    /// diameter at full speed.
+    fn delay_step_s(&self) -> Real {
+        self.limits.iter().map(|l| 2.0 * l.safety_radius / l.max_speed).fold(1e-3, Real::max)
+    }
 }
 
 /// The timed trajectories of a swarm and what it took to make them conflict-free.
@@ -126,43 +125,46 @@ pub struct TimedSwarm {
 ///
 /// ```
 /// use swarmfield::timing::{time_swarm, SwarmPaths, TimingLimits, PathSource};
-/// use swarmfield::math::Vec3;
+/// use swarmfield::{DroneLimits, math::Vec3};
 /// // One drone that flew 5 units along x in 3 s at 20 Hz; its shortened path is the line.
 /// let flown: Vec<Vec3> = (0..=60).map(|k| Vec3::X * (5.0 * f64::from(k) / 60.0)).collect();
 /// let shortened = [Some(vec![Vec3::ZERO, Vec3::X * 5.0])];
-/// let paths = SwarmPaths { shortened: &shortened, flown: &[flown], dt_s: 0.05, obstacles: &[] };
-/// let limits = TimingLimits { safety_radius: 0.5, max_speed: 2.0, max_accel: 6.0, max_jerk: None, reach: 4.0 };
-/// let t = time_swarm(&paths, limits);
+/// let limits = [DroneLimits { safety_radius: 0.5, max_speed: 2.0, max_accel: 6.0 }];
+/// let paths = SwarmPaths { shortened: &shortened, flown: &[flown], limits: &limits, dt_s: 0.05, obstacles: &[] };
+/// let t = time_swarm(&paths, TimingLimits { max_jerk: None, reach: 4.0 });
 /// assert_eq!(t.trajectories[0].source, PathSource::Shortened);
 /// assert!(t.duration_s < 3.2 && t.min_separation.is_none());
 /// ```
 #[must_use]
 pub fn time_swarm(paths: &SwarmPaths<'_>, limits: TimingLimits) -> TimedSwarm {
-    let kinematics = limits.path_limits();
-    let r = limits.safety_radius;
-    let shortened: Vec<Option<TimedTrajectory>> = paths
-        .shortened
-        .iter()
-        .map(|s| s.as_deref().and_then(|points| shortened_trajectory(points, paths.obstacles, r, &kinematics)))
+    let n = paths.flown.len();
+    assert_eq!(paths.limits.len(), n, "SwarmPaths: one DroneLimits per flown path");
+    let kinematics: Vec<PathLimits> = (0..n).map(|i| paths.kinematics(i, &limits)).collect();
+    let radii: Vec<Real> = paths.limits.iter().map(|l| l.safety_radius).collect();
+    let shortened: Vec<Option<TimedTrajectory>> = (0..n)
+        .map(|i| {
+            let points = paths.shortened.get(i)?.as_deref()?;
+            shortened_trajectory(points, paths.obstacles, radii[i], &kinematics[i])
+        })
         .collect();
     // No delayed path may end later than the latest flown path or undelayed shortened one.
     let shortened_end = shortened.iter().flatten().map(TimedTrajectory::end_time_s).fold(0.0, Real::max);
-    let flown = FlownSet::new(paths.flown, paths.dt_s, paths.obstacles, r, kinematics, shortened_end);
+    let flown = FlownSet::new(paths.flown, paths.dt_s, paths.obstacles, &radii, &kinematics, shortened_end);
     let r_limits = ResolveLimits {
-        min_distance: 2.0 * r,
-        delay_step_s: limits.delay_step_s(),
+        delay_step_s: paths.delay_step_s(),
         max_delay_candidates: 400,
         latest_end_s: flown.latest_end_s(),
         work_budget: resolve::WORK_BUDGET,
     };
-    let resolution = resolve(&shortened, &flown.levels(), r_limits);
-    let certified = |t: &TimedTrajectory| {
-        clear_of_obstacles(t, paths.obstacles, r, Clock::Timed, flown.latest_end_s()) && within_limits(t, &kinematics)
+    let resolution = resolve(&shortened, &flown.levels(), &radii, r_limits);
+    let certified = |i: usize, t: &TimedTrajectory| {
+        clear_of_obstacles(t, paths.obstacles, radii[i], Clock::Timed, flown.latest_end_s())
+            && within_limits(t, &kinematics[i])
     };
-    let uncertified: Vec<usize> = (0..paths.flown.len())
+    let uncertified: Vec<usize> = (0..n)
         .filter(|&i| {
             let t = &resolution.trajectories[i];
-            t.source == PathSource::Flown && !flown.certified(i) && !certified(t)
+            t.source == PathSource::Flown && !flown.certified(i) && !certified(i, t)
         })
         .collect();
     let min_separation = swarm_min_separation(&resolution.trajectories, limits.reach);

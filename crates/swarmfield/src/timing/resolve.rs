@@ -1,7 +1,7 @@
 //! Conflict resolution between timed trajectories.
 //!
-//! A *conflict* is a pair of drones whose centres come closer than `2 r` (twice the safety
-//! radius) at some instant ([`super::separation::min_separation_below`], certified over
+//! A *conflict* is a pair of drones whose centres come closer than `r_i + r_k` (the sum of
+//! their safety radii) at some instant ([`super::separation::min_separation_below`], certified over
 //! continuous time). Each drone may fly its shortened path (blended, certified clear of the
 //! obstacles for any timing) started late by a delay `d = j * step` and slowed by a time
 //! stretch `s` in [`STRETCHES`], as long as it ends by `latest_end_s`; or its smoothed flown
@@ -18,7 +18,7 @@
 //! 2. otherwise **flown**: the drone (`k` first, else `i`) on its shortened path goes to its
 //!    flown path;
 //! 3. if both fly their flown paths: the one (`k` first) that has a finer level takes it,
-//!    unless the recorded flight itself brought the pair within `2 r`;
+//!    unless the recorded flight itself brought the pair that close;
 //! 4. otherwise the pair is left as it is and counted in `conflicts_left`.
 //!
 //! Each time change strictly lowers the number of conflicting pairs, each fallback raises the
@@ -48,11 +48,9 @@ pub const STRETCHES: [Real; 4] = [1.0, 1.15, 1.35, 1.6];
 /// limit does not depend on the machine).
 pub const WORK_BUDGET: usize = 2_000_000;
 
-/// What the resolver may do and must keep.
+/// What the resolver may do.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ResolveLimits {
-    /// Minimum allowed centre distance (`2 r`), world units.
-    pub min_distance: Real,
     /// Granularity of start delays (s).
     pub delay_step_s: Real,
     /// Most (delay, stretch) trials per drone and conflict.
@@ -62,6 +60,9 @@ pub struct ResolveLimits {
     /// Pair checks each strategy may spend ([`WORK_BUDGET`] in the planner).
     pub work_budget: usize,
 }
+
+/// One side of a pair check: the drone, what it flies, its box.
+type Side<'c> = (usize, &'c Choice, (Vec3, Vec3));
 
 /// A trajectory with its preparation for pair checks and its box.
 #[derive(Debug)]
@@ -87,7 +88,8 @@ pub struct FlownLevels<'a> {
 impl<'a> FlownLevels<'a> {
     /// `build(drone, level)` is the drone's flown path at `level` (`None` past its finest
     /// level; level 0 must exist); `flight_separation(i, k)` the two drones' smallest distance
-    /// over the recorded flight (a pair that came within `2 r` there is not refined).
+    /// over the recorded flight (a pair that came within the sum of its radii there is not
+    /// refined).
     pub fn new(
         build: impl Fn(usize, usize) -> Option<TimedTrajectory> + 'a,
         flight_separation: impl Fn(usize, usize) -> Real + 'a,
@@ -159,17 +161,23 @@ fn trials(base: &TimedTrajectory, limits: &ResolveLimits) -> Vec<(Real, Real, Re
 struct Options<'a, 'b> {
     shortened: Vec<Option<Ready>>,
     flown: &'a FlownLevels<'b>,
+    radii: &'a [Real],
     limits: ResolveLimits,
     checks_left: Cell<usize>,
 }
 
 impl Options<'_, '_> {
-    /// Whether a drone on `a` and one on `b` (with their boxes) come closer than the minimum
-    /// distance; spends one check (a spent budget counts as a conflict).
-    fn conflict(&self, (a, box_a): (&Choice, (Vec3, Vec3)), (b, box_b): (&Choice, (Vec3, Vec3))) -> bool {
+    /// The centre distance drones `i` and `k` must keep.
+    fn min_distance(&self, i: usize, k: usize) -> Real {
+        self.radii[i] + self.radii[k]
+    }
+
+    /// Whether drone `i` on `a` and drone `k` on `b` (with their boxes) come closer than they
+    /// may; spends one check (a spent budget counts as a conflict).
+    fn conflict(&self, (i, a, box_a): Side<'_>, (k, b, box_b): Side<'_>) -> bool {
         let Some(left) = self.checks_left.get().checked_sub(1) else { return true };
         self.checks_left.set(left);
-        let min = self.limits.min_distance;
+        let min = self.min_distance(i, k);
         box_distance(box_a, box_b) < min && retimed_conflict(a.view(), b.view(), min)
     }
 
@@ -194,7 +202,7 @@ impl State<'_, '_, '_> {
         let b = trial.bounds();
         let start = (*first).min(n.saturating_sub(1));
         for k in (start..n).chain(0..start) {
-            if k != m && self.options.conflict((trial, b), (&self.current[k], self.boxes[k])) {
+            if k != m && self.options.conflict((m, trial, b), (k, &self.current[k], self.boxes[k])) {
                 *first = k;
                 return true;
             }
@@ -209,9 +217,9 @@ impl State<'_, '_, '_> {
         }
         self.current[m] = c;
         conflicts.retain(|&(i, k)| i != m && k != m);
-        let mine = (&self.current[m], self.boxes[m]);
+        let mine = (m, &self.current[m], self.boxes[m]);
         for k in (0..self.current.len()).filter(|&k| k != m) {
-            if self.options.conflict(mine, (&self.current[k], self.boxes[k])) {
+            if self.options.conflict(mine, (k, &self.current[k], self.boxes[k])) {
                 conflicts.insert((m.min(k), m.max(k)));
             }
         }
@@ -221,7 +229,7 @@ impl State<'_, '_, '_> {
     /// brought them within the minimum distance); whether one was.
     fn refine(&mut self, i: usize, k: usize, conflicts: &mut BTreeSet<(usize, usize)>) -> bool {
         let options = self.options;
-        if (options.flown.flight_separation)(i, k) < options.limits.min_distance {
+        if (options.flown.flight_separation)(i, k) < options.min_distance(i, k) {
             return false;
         }
         let finer = [k, i].into_iter().find_map(|m| options.flown_choice(m, self.level[m] + 1).map(|c| (m, c)));
@@ -282,7 +290,8 @@ impl Choice {
 }
 
 /// Resolves conflicts: `shortened[i]` is drone `i`'s certified shortened trajectory at its own
-/// timing (`None`: it has none), `flown` every drone's flown paths.
+/// timing (`None`: it has none), `flown` every drone's flown paths, `radii[i]` its safety
+/// radius.
 ///
 /// ```
 /// use swarmfield::timing::{blend::{along_path, PathLimits}, resolve::{resolve, FlownLevels, ResolveLimits}};
@@ -292,18 +301,24 @@ impl Choice {
 /// let paths = [[Vec3::new(-5.0, 0.0, 0.0), Vec3::new(5.0, 0.0, 0.0)], [Vec3::new(0.0, -5.0, 0.0), Vec3::new(0.0, 5.0, 0.0)]];
 /// let shortened: Vec<_> = paths.iter().map(|p| Some(along_path(p, &[None], limits, 1.0))).collect();
 /// let flown = FlownLevels::new(|i, level| (level == 0).then(|| along_path(&paths[i], &[None], limits, 1.0)), |_, _| 10.0);
-/// let rules = ResolveLimits { min_distance: 1.0, delay_step_s: 0.5, max_delay_candidates: 100, latest_end_s: 20.0, work_budget: 10_000 };
-/// let r = resolve(&shortened, &flown, rules);
+/// let rules = ResolveLimits { delay_step_s: 0.5, max_delay_candidates: 100, latest_end_s: 20.0, work_budget: 10_000 };
+/// let r = resolve(&shortened, &flown, &[0.5, 0.5], rules);
 /// assert_eq!((r.conflicts_found, r.conflicts_left), (1, 0));
 /// let (a, b) = (&r.trajectories[0], &r.trajectories[1]);
 /// assert!(b.start_delay_s > 0.0 || b.end_time_s() > a.end_time_s(), "one of them waits or slows down");
 /// ```
 #[must_use]
-pub fn resolve(shortened: &[Option<TimedTrajectory>], flown: &FlownLevels<'_>, limits: ResolveLimits) -> Resolution {
+pub fn resolve(
+    shortened: &[Option<TimedTrajectory>],
+    flown: &FlownLevels<'_>,
+    radii: &[Real],
+    limits: ResolveLimits,
+) -> Resolution {
     let n = shortened.len();
     let options = Options {
         shortened: shortened.iter().map(|s| s.clone().map(ready)).collect(),
         flown,
+        radii,
         limits,
         checks_left: Cell::new(limits.work_budget),
     };
@@ -319,9 +334,12 @@ pub fn resolve(shortened: &[Option<TimedTrajectory>], flown: &FlownLevels<'_>, l
     let current: Vec<Choice> = (0..n).map(initial).collect();
     let boxes: Vec<(Vec3, Vec3)> = current.iter().map(Choice::bounds).collect();
     let mut state = State { options: &options, current, boxes, level: vec![0; n] };
-    let mut conflicts: BTreeSet<(usize, usize)> = candidate_pairs(&state.boxes, limits.min_distance)
+    let largest = radii.iter().copied().fold(0.0, Real::max);
+    let mut conflicts: BTreeSet<(usize, usize)> = candidate_pairs(&state.boxes, 2.0 * largest)
         .into_iter()
-        .filter(|&(i, k)| options.conflict((&state.current[i], state.boxes[i]), (&state.current[k], state.boxes[k])))
+        .filter(|&(i, k)| {
+            options.conflict((i, &state.current[i], state.boxes[i]), (k, &state.current[k], state.boxes[k]))
+        })
         .collect();
     let conflicts_found = conflicts.len();
     let mut unresolvable: BTreeSet<(usize, usize)> = BTreeSet::new();
@@ -397,14 +415,14 @@ fn sequential(options: &Options<'_, '_>) -> Option<Vec<Choice>> {
     let mut placed: Vec<Choice> = Vec::with_capacity(n);
     let mut boxes: Vec<(Vec3, Vec3)> = Vec::with_capacity(n);
     let mut blocker = 0;
-    let mut clear = |c: &Choice, placed: &[Choice], boxes: &[(Vec3, Vec3)]| {
+    let mut clear = |m: usize, c: &Choice, placed: &[Choice], boxes: &[(Vec3, Vec3)]| {
         let b = c.bounds();
         let start = blocker.min(placed.len().saturating_sub(1));
         for k in (start..placed.len()).chain(0..start) {
             if options.checks_left.get() == 0 {
                 return None;
             }
-            if options.conflict((c, b), (&placed[k], boxes[k])) {
+            if options.conflict((m, c, b), (k, &placed[k], boxes[k])) {
                 blocker = k;
                 return Some(false);
             }
@@ -416,7 +434,7 @@ fn sequential(options: &Options<'_, '_>) -> Option<Vec<Choice>> {
         if let Some(base) = &options.shortened[m] {
             for (delay_s, stretch, end_s) in trials(&base.path, &options.limits) {
                 let c = Choice::Shortened { base: Rc::clone(base), delay_s, stretch, end_s };
-                if clear(&c, &placed, &boxes)? {
+                if clear(m, &c, &placed, &boxes)? {
                     chosen = Some(c);
                     break;
                 }
@@ -425,7 +443,7 @@ fn sequential(options: &Options<'_, '_>) -> Option<Vec<Choice>> {
         let mut level = 0;
         while chosen.is_none() {
             let c = options.flown_choice(m, level)?;
-            if clear(&c, &placed, &boxes)? {
+            if clear(m, &c, &placed, &boxes)? {
                 chosen = Some(c);
             }
             level += 1;
@@ -464,20 +482,41 @@ mod tests {
             },
             |_, _| 10.0,
         );
-        let limits = ResolveLimits {
-            min_distance: 1.0,
-            delay_step_s: 0.5,
-            max_delay_candidates: 100,
-            latest_end_s: 30.0,
-            work_budget: 1,
-        };
-        let r = resolve(&shortened, &flown, limits);
+        let limits = ResolveLimits { delay_step_s: 0.5, max_delay_candidates: 100, latest_end_s: 30.0, work_budget: 1 };
+        let r = resolve(&shortened, &flown, &[0.5, 0.5], limits);
         assert!(r.all_flown, "one check is not enough to resolve anything");
         assert_eq!((r.conflicts_found, r.conflicts_left), (1, 0));
         assert_eq!(r.trajectories[1].start_delay_s, 6.0, "drone 1 took its finer level");
         // With a budget the crossing is resolved in time, both on their shortened paths.
-        let r = resolve(&shortened, &flown, ResolveLimits { work_budget: 100_000, ..limits });
+        let r = resolve(&shortened, &flown, &[0.5, 0.5], ResolveLimits { work_budget: 100_000, ..limits });
         assert!(!r.all_flown && r.conflicts_left == 0);
         assert!(r.trajectories.iter().all(|t| t.source == PathSource::Shortened));
+    }
+
+    #[test]
+    fn a_pair_keeps_the_sum_of_its_own_radii_apart() {
+        // Two crossings 1.5 apart in height at the crossing point, at the same time: clear for
+        // two drones of radius 0.5 (1.0 apart), a conflict when one of them has radius 1.5.
+        let (a0, a1) = (Vec3::new(-5.0, 0.0, 0.0), Vec3::new(5.0, 0.0, 0.0));
+        let (b0, b1) = (Vec3::new(0.0, -5.0, 1.5), Vec3::new(0.0, 5.0, 1.5));
+        let shortened = vec![Some(line(a0, a1)), Some(line(b0, b1))];
+        let flown = FlownLevels::new(
+            |i, level| (level == 0).then(|| if i == 0 { line(a0, a1) } else { line(b0, b1) }),
+            |_, _| 10.0,
+        );
+        let limits =
+            ResolveLimits { delay_step_s: 0.5, max_delay_candidates: 100, latest_end_s: 30.0, work_budget: 100_000 };
+        let r = resolve(&shortened, &flown, &[0.5, 0.5], limits);
+        assert_eq!(r.conflicts_found, 0, "1.5 apart is clear of 0.5 + 0.5");
+        assert!(r.trajectories.iter().all(|t| t.start_delay_s == 0.0));
+        for radii in [[0.5, 1.5], [1.5, 0.5]] {
+            let r = resolve(&shortened, &flown, &radii, limits);
+            assert_eq!((r.conflicts_found, r.conflicts_left), (1, 0), "radii {radii:?}");
+            let (a, b) = (&r.trajectories[0], &r.trajectories[1]);
+            assert!(
+                crate::timing::separation::min_separation_below(a, b, 2.0).is_none(),
+                "radii {radii:?}: the resolved pair keeps 0.5 + 1.5 apart"
+            );
+        }
     }
 }

@@ -129,6 +129,8 @@ fn params_alt(params: &Value) -> Value {
 /// The plan of drone `i` (see the module docs).
 pub fn qgc_plan(r: &ResultDir, i: usize, origin: Origin, end: MissionEnd) -> String {
     let params = &r.scenario.params;
+    // The drone's own speed limit (its `[[drones]]` entry's, else the planner's).
+    let max_speed = r.scenario.drones[i].limits.max_speed;
     let t = &r.timed[i].trajectory;
     let ground = r.scenario.world.effective_floor().unwrap_or(0.0);
     let home = origin.to_geodetic(Vec3::new(t.start.x, t.start.y, ground));
@@ -141,7 +143,7 @@ pub fn qgc_plan(r: &ResultDir, i: usize, origin: Origin, end: MissionEnd) -> Str
     let leg_speed = |k: usize| {
         let (a, b) = (route[k], route[k + 1]);
         let time = b.arrive_s - (a.arrive_s + a.hold_s);
-        rounded(if time > 0.0 { a.position.distance(b.position) / time } else { params.max_speed }, m)
+        rounded(if time > 0.0 { a.position.distance(b.position) / time } else { max_speed }, m)
     };
     let mut items: Vec<Value> = Vec::new();
     let mut push = |command: u32, frame: u32, p: [Value; 7]| {
@@ -152,7 +154,7 @@ pub fn qgc_plan(r: &ResultDir, i: usize, origin: Origin, end: MissionEnd) -> Str
     push(NAV_TAKEOFF, FRAME_GLOBAL_RELATIVE_ALT, [json!(0.0), json!(0.0), json!(0.0), Value::Null, lat, lon, alt]);
     // The speed of leg k (waypoint k to k + 1) is set once waypoint k is reached; the first
     // leg's right after the takeoff (the start waypoint is where the takeoff ends).
-    let cruise = if route.len() > 1 { leg_speed(0) } else { rounded(params.max_speed, m) };
+    let cruise = if route.len() > 1 { leg_speed(0) } else { rounded(max_speed, m) };
     let speed_item = |speed: f64| [json!(1), json!(speed), json!(-1), json!(0), json!(0), json!(0), json!(0)];
     push(DO_CHANGE_SPEED, FRAME_MISSION, speed_item(cruise));
     let mut speed = cruise;
