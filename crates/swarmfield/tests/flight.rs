@@ -380,3 +380,26 @@ fn timed_trajectories_keep_each_drones_own_limits() {
     let slow = &out.timed.as_ref().unwrap().trajectories[0];
     assert!(slow.max_speed() <= 1.0 * (1.0 + LIMIT_TOLERANCE), "{}", slow.max_speed());
 }
+
+/// A case `full_trajectories_are_separated_and_within_limits` found: eight drones swapping past
+/// a sphere, where the resolver refined drone d6's flown path to a level of 51 pieces (over the
+/// Crazyflie's 31). Finer levels over the piece budget are no longer offered.
+#[test]
+fn no_timed_trajectory_is_refined_past_the_piece_budget() {
+    let jitter = [
+        -0.0193249333217139,
+        -0.02271081109464731,
+        -0.08763898568102836,
+        -0.12302615836571976,
+        0.07046893168643317,
+        -0.1198853684871917,
+        0.0790133066760099,
+        -0.009952603576270036,
+    ];
+    let spheres = [(2.7772091207706704, 3.087749700903422, 3.2241722747332178, 0.5606970095872145)];
+    let text = swarm_toml(6.703041764678114, 1.3530295151681557, 8, &jitter, &spheres, 0);
+    let s = Scenario::from_str_as(&text, Format::Toml, "gen.toml").unwrap();
+    let out = plan(&s);
+    assert_eq!(out.report.collisions, 0);
+    check_timed(&s, &out).unwrap();
+}

@@ -193,7 +193,9 @@ impl<'a> FlownSet<'a> {
     }
 
     /// The levels for the resolver: level 0 the coarsest certified path (kept even when not
-    /// certified: nothing finer is), finer levels only when certified clear.
+    /// certified: nothing finer is), finer levels only when certified clear and within the
+    /// piece budget ([`MAX_PIECES`], its start delay's rest included: a finer level has more
+    /// pieces, so none past the first that does not fit is offered).
     pub fn levels(&self) -> FlownLevels<'_> {
         FlownLevels::new(
             |i, level| {
@@ -202,7 +204,7 @@ impl<'a> FlownSet<'a> {
                     return Some(base.path.clone());
                 }
                 let (t, clear) = self.path(i, self.spacing_at(base.level + level)?);
-                clear.then_some(t)
+                (clear && pieces_needed(&t) <= MAX_PIECES).then_some(t)
             },
             |i, k| recorded_separation(&self.recorded[i], &self.recorded[k]),
         )
