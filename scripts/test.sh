@@ -1,10 +1,22 @@
 #!/usr/bin/env bash
 # Runs every test of the project: the Rust workspace (unit, property, integration and doc
 # tests), the Python package's tests and the browser tests of the replay page. Installs what
-# they need when it is missing (a virtual environment with numpy, pytest and maturin from PyPI;
-# Debian's chromium, playwright-core from npm), so it works on a fresh machine.
+# they need when it is missing (a virtual environment with numpy, pytest, maturin, mavsdk and
+# pymavlink from PyPI; Debian's chromium, playwright-core from npm), so it works on a fresh
+# machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+# One virtual environment under target/ for the Python the tests use, with what they need from
+# PyPI: numpy, pytest and maturin for the Python package (crates/swarmfield-py), mavsdk and
+# pymavlink for the plan-import test (crates/swarmfield-cli/tests/consumers.rs, which skips
+# without them, and fails under CI=true). A $SWARMFIELD_PYTHON given is used for the latter.
+venv=target/pyenv
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install -q --disable-pip-version-check numpy pytest "maturin>=1.9.4,<2" mavsdk pymavlink
+export SWARMFIELD_PYTHON="${SWARMFIELD_PYTHON:-$PWD/$venv/bin/python}"
 
 cargo test --workspace --all-targets --locked
 cargo test --workspace --doc --locked
@@ -13,11 +25,6 @@ cargo test --workspace --doc --locked
 # with what its tests need from PyPI (numpy, pytest, maturin), then its pytest suite, which
 # also compares `plan` with the release binary's `run --json`.
 cargo build --release --locked -q -p swarmfield-cli
-venv=target/pyenv
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
-fi
-"$venv/bin/python" -m pip install -q --disable-pip-version-check numpy pytest "maturin>=1.9.4,<2"
 "$venv/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps ./crates/swarmfield-py
 "$venv/bin/python" -m pytest -q crates/swarmfield-py/tests
 

@@ -1,13 +1,16 @@
 //! Issue 8: the online API reproduces the batch run bit for bit, and the timed trajectories of
-//! `full` are conflict-free and within the kinematic limits over continuous time.
+//! `full` are conflict-free and within the kinematic limits over continuous time. Issue 15:
+//! they are smooth, clear of every obstacle, and take at most 1.25 times the flight.
 
 use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
 use proptest::test_runner::TestRunner;
 use std::cell::Cell;
 use std::fmt::Write as _;
 use swarmfield::math::Vec3;
 use swarmfield::scenario::Format;
-use swarmfield::timing::{PathSource, separation::min_separation};
+use swarmfield::timing::blend::{PathLimits, along_path};
+use swarmfield::timing::{LIMIT_TOLERANCE, MAX_PIECES, PathSource, separation::min_separation};
 use swarmfield::{Method, Planner, Scenario, SimOptions, Simulation, plan};
 
 fn scenario(name: &str) -> Scenario {
@@ -93,24 +96,100 @@ fn crossing_straightened_paths_conflict_and_are_resolved() {
     let (sep, _) = min_separation(&timed.trajectories[0], &timed.trajectories[1]);
     assert!(sep >= 2.0 * s.params.safety_radius, "separation {sep}");
     assert_eq!(out.report.trajectory_min_separation, Some(sep));
-    // Resolved by a delay, both still on their straight paths.
+    // Resolved in time (a delay or a slower flight), both still on their straight paths.
     assert!(timed.trajectories.iter().all(|t| t.source == PathSource::Shortened));
-    let delays: Vec<f64> = out.report.drones.iter().map(|d| d.trajectory_start_delay_s.unwrap()).collect();
-    assert!(delays.iter().any(|&d| d > 0.0), "{delays:?}");
-    // Without the delay they would meet in the middle.
-    let undelayed = swarmfield::timing::TimedTrajectory::stop_at_corners(
-        &timed.trajectories[1].via_points(),
-        0.0,
-        s.params.max_speed,
-        s.params.max_accel,
-    );
-    let other = swarmfield::timing::TimedTrajectory::stop_at_corners(
-        &timed.trajectories[0].via_points(),
-        0.0,
-        s.params.max_speed,
-        s.params.max_accel,
-    );
-    assert!(min_separation(&other, &undelayed).0 < 2.0 * s.params.safety_radius);
+    let limits = PathLimits { max_speed: s.params.max_speed, max_accel: s.params.max_accel, max_jerk: None };
+    let own: Vec<_> =
+        out.shortened.iter().map(|c| along_path(&c.points, &vec![None; c.points.len()], limits, 1.0)).collect();
+    assert!(min_separation(&own[0], &own[1]).0 < 2.0 * s.params.safety_radius, "at their own timing they meet");
+    let retimed = timed
+        .trajectories
+        .iter()
+        .zip(&own)
+        .any(|(t, o)| t.start_delay_s > 0.0 || t.end_time_s() > o.end_time_s() + 1e-9);
+    assert!(retimed, "one of them waits or flies slower");
+}
+
+/// Everything the timed trajectories promise, checked from outside the timing code: within the
+/// limits, no jump of position or velocity, at rest at both ends, within the piece budget,
+/// clear of every obstacle at 200 Hz, and (when the flight did not collide) `r_i + r_k` apart over
+/// continuous time and at dense samples; each drone by its own limits (`Drone::limits`).
+fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String> {
+    let timed = out.timed.as_ref().ok_or("no timed trajectories")?;
+    let p = s.params;
+    let obstacles = swarmfield::Planner::new(s).all_obstacles().to_vec();
+    let last = out.trajectory.frames.last().ok_or("no frames")?;
+    for (i, t) in timed.trajectories.iter().enumerate() {
+        let id = &s.drones[i].id;
+        let own = s.drones[i].limits;
+        let tol = 1.0 + LIMIT_TOLERANCE;
+        if t.max_speed() > own.max_speed * tol || t.max_derivative(2) > own.max_accel * tol {
+            return Err(format!("{id}: speed {} accel {}", t.max_speed(), t.max_derivative(2)));
+        }
+        if t.max_velocity_jump() > 1e-9 || t.max_position_gap() > 1e-9 {
+            return Err(format!("{id}: jump {} gap {}", t.max_velocity_jump(), t.max_position_gap()));
+        }
+        let contiguous = t.pieces.first().is_none_or(|p| p.t0 == t.start_delay_s)
+            && t.pieces.iter().all(|p| p.t1 > p.t0)
+            && t.pieces.windows(2).all(|w| w[0].t1 == w[1].t0);
+        if !contiguous {
+            return Err(format!("{id}: pieces do not follow each other with positive durations"));
+        }
+        if t.pieces.len() + usize::from(t.start_delay_s > 0.0) > MAX_PIECES {
+            return Err(format!("{id}: {} pieces", t.pieces.len()));
+        }
+        if t.start != s.drones[i].start || t.position(0.0) != t.start || t.velocity(0.0) != Vec3::ZERO {
+            return Err(format!("{id}: does not start at rest at its start"));
+        }
+        // It ends at rest where the flight ended, or past it by the braking of its last speed.
+        let frames = &out.trajectory.frames;
+        let v_end = frames[frames.len() - 1].positions[i] - frames[frames.len().saturating_sub(2)].positions[i];
+        let braking = (v_end.length() / p.dt).powi(2) / (2.0 * own.max_accel) + own.max_accel * p.dt * p.dt;
+        let off = t.end().distance(last.positions[i]);
+        if off > 1e-3 + braking || t.velocity(t.end_time_s()) != Vec3::ZERO {
+            return Err(format!("{id}: ends {off} from the flight's end"));
+        }
+        if !timed.uncertified.contains(&i) {
+            let end = timed.duration_s;
+            for k in 0..=(end * 200.0) as usize {
+                let time = k as f64 / 200.0;
+                let x = t.position(time);
+                for o in &obstacles {
+                    let d = o.shape_at(time).distance(x).distance - own.safety_radius;
+                    if d < -1e-9 {
+                        return Err(format!("{id}: clearance {d} at {time}"));
+                    }
+                }
+            }
+        }
+    }
+    if out.report.collisions == 0 {
+        if timed.conflicts_left != 0 {
+            return Err(format!("{} conflicts left", timed.conflicts_left));
+        }
+        let n = timed.trajectories.len();
+        let mut closest = f64::INFINITY;
+        for i in 0..n {
+            for k in i + 1..n {
+                let (a, b) = (&timed.trajectories[i], &timed.trajectories[k]);
+                let (d, _) = min_separation(a, b);
+                if d < s.drones[i].limits.safety_radius + s.drones[k].limits.safety_radius {
+                    return Err(format!("pair {i} {k}: {d}"));
+                }
+                closest = closest.min(d);
+                for j in 0..=400 {
+                    let t = timed.duration_s * f64::from(j) / 400.0;
+                    if a.position(t).distance(b.position(t)) < d - 1e-9 {
+                        return Err(format!("pair {i} {k}: sampled below the certified {d}"));
+                    }
+                }
+            }
+        }
+        if n > 1 && out.report.trajectory_min_separation.is_some_and(|m| m != closest) {
+            return Err(format!("reported {:?}, closest {closest}", out.report.trajectory_min_separation));
+        }
+    }
+    Ok(())
 }
 
 fn swarm_toml(
@@ -135,8 +214,8 @@ fn swarm_toml(
 }
 
 /// The timed trajectories of `full` on random swaps through a few spheres: within the kinematic
-/// limits always, and pairwise separated over continuous time whenever the flight had no
-/// collision. Scenes that do not validate, or flights that collide, cannot show the
+/// limits, smooth and clear of the spheres always ([`check_timed`]), and pairwise separated
+/// over continuous time whenever the flight had no collision. Scenes that do not validate, or flights that collide, cannot show the
 /// separation, so the test counts the cases that did.
 #[test]
 fn full_trajectories_are_separated_and_within_limits() {
@@ -157,44 +236,11 @@ fn full_trajectories_are_separated_and_within_limits() {
             // Generated spheres may sit on a start or goal: such scenes are not valid inputs.
             let Ok(s) = Scenario::from_str_as(&text, Format::Toml, "gen.toml") else { return Ok(()) };
             let out = plan(&s);
-            let timed = out.timed.as_ref().unwrap();
-            let p = s.params;
-            if out.report.collisions == 0 {
-                prop_assert_eq!(timed.conflicts_left, 0);
-                let mut closest = f64::INFINITY;
-                for i in 0..n {
-                    for k in i + 1..n {
-                        let (d, _) = min_separation(&timed.trajectories[i], &timed.trajectories[k]);
-                        prop_assert!(d >= 2.0 * p.safety_radius, "pair {} {}: {}", i, k, d);
-                        closest = closest.min(d);
-                        // The exact value is a lower bound of a dense sampling.
-                        let end = timed.duration_s;
-                        for j in 0..=400 {
-                            let t = end * f64::from(j) / 400.0;
-                            let x = timed.trajectories[i].position(t).distance(timed.trajectories[k].position(t));
-                            prop_assert!(x >= d - 1e-9);
-                        }
-                    }
-                }
-                prop_assert_eq!(out.report.trajectory_min_separation, Some(closest));
-                separated.set(separated.get() + 1);
+            if let Err(e) = check_timed(&s, &out) {
+                return Err(TestCaseError::fail(e));
             }
-            for (i, t) in timed.trajectories.iter().enumerate() {
-                prop_assert!(t.max_speed() <= p.max_speed * (1.0 + 1e-9), "speed {}", t.max_speed());
-                let (accel, jump) = t.max_accel_and_jump();
-                match t.source {
-                    PathSource::Shortened => {
-                        prop_assert!(accel <= p.max_accel * (1.0 + 1e-9), "accel {}", accel);
-                        prop_assert!(jump <= 1e-9, "velocity jump {}", jump);
-                    }
-                    PathSource::Flown => {
-                        prop_assert!(accel == 0.0);
-                        prop_assert!(jump <= p.max_accel * p.dt * (1.0 + 1e-9), "jump {}", jump);
-                    }
-                }
-                // It starts at the start and ends where the flight ended.
-                prop_assert_eq!(t.start, s.drones[i].start);
-                prop_assert!(t.end().distance(out.trajectory.frames.last().unwrap().positions[i]) < 1e-9);
+            if out.report.collisions == 0 {
+                separated.set(separated.get() + 1);
             }
             Ok(())
         })
@@ -245,4 +291,126 @@ fn online_api_rejects_bad_parts_naming_the_field() {
     without.command(0.0, &[Vec3::new(0.5, 0.0, 0.0)], &[Vec3::ZERO], &mut c3).unwrap();
     let (with, free) = (c2[0].velocity.x, c3[0].velocity.x);
     assert!(with < free, "the obstacle ahead slows the drone: {with} vs {free}");
+}
+
+/// Issue 15: on every bundled scene and every method the timed trajectories keep all their
+/// promises ([`check_timed`]) and take at most 1.25 times the flight.
+#[test]
+fn issue15_timed_trajectories_are_smooth_safe_and_within_a_quarter_of_the_flight() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(root).unwrap() {
+        let path = entry.unwrap().path();
+        let base = Scenario::from_path(&path).unwrap();
+        for method in [swarmfield::Method::Escape, swarmfield::Method::Full] {
+            let mut s = base.clone();
+            s.params.method = method;
+            let out = plan(&s);
+            let name = format!("{} {method}", s.name);
+            check_timed(&s, &out).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let (duration, flight) = (out.report.trajectory_duration_s.unwrap(), out.report.time_s);
+            assert!(duration <= 1.25 * flight, "{name}: {duration} s against a {flight} s flight");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 16, "{checked} runs");
+}
+
+/// Issue 15: 100 drones crossing a sphere to their antipodes (the `sphere` crossing, dt 0.1):
+/// the straightened paths all meet at the centre, yet the timed set keeps `2 r` and ends within
+/// 1.25 times the flight.
+#[test]
+fn issue15_the_hundred_drone_sphere_crossing_times_within_a_quarter_of_the_flight() {
+    let n = 100;
+    let radius = (2.5 * (n as f64 / (4.0 * std::f64::consts::PI)).sqrt()).max(10.0);
+    let golden = std::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
+    let mut text = String::from(
+        "name = \"sphere-100\"\nseed = 1\n[planner]\nmethod = \"full\"\nsafety_radius = 0.5\n\
+        max_speed = 2.0\ndt = 0.1\ninfluence_distance = 3.0\nmax_steps = 3000\n",
+    );
+    for i in 0..n {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let p = Vec3::new(r * (golden * i as f64).cos(), r * (golden * i as f64).sin(), z) * radius;
+        let _ =
+            write!(text, "[[drones]]\nstart = [{}, {}, {}]\ngoal = [{}, {}, {}]\n", p.x, p.y, p.z, -p.x, -p.y, -p.z);
+    }
+    let s = Scenario::from_str_as(&text, Format::Toml, "sphere-100.toml").unwrap();
+    let out = plan(&s);
+    assert!(out.report.success, "{:?}", out.report.termination);
+    assert_eq!(out.report.trajectory_conflicts, Some(n * (n - 1) / 2), "every straight line meets every other");
+    let duration = out.report.trajectory_duration_s.unwrap();
+    assert!(duration <= 1.25 * out.report.time_s, "{duration} s against a {} s flight", out.report.time_s);
+    let sep = out.report.trajectory_min_separation.unwrap();
+    assert!(sep >= 2.0 * s.params.safety_radius, "{sep}");
+    let timed = out.timed.as_ref().unwrap();
+    assert_eq!(timed.conflicts_left, 0);
+    assert!(timed.trajectories.iter().all(|t| t.max_velocity_jump() < 1e-9 && t.pieces.len() < MAX_PIECES));
+}
+
+/// Issue 15: an optional `max_jerk` bounds the jerk of every timed trajectory (shortened and
+/// flown), and a bad one is refused naming the key.
+#[test]
+fn issue15_max_jerk_bounds_every_timed_trajectory() {
+    let mut s = scenario("swap");
+    let free = plan(&s);
+    s.params.max_jerk = Some(8.0);
+    let out = plan(&s);
+    check_timed(&s, &out).unwrap();
+    let timed = out.timed.as_ref().unwrap();
+    let free_jerk = free.timed.as_ref().unwrap().trajectories.iter().map(|t| t.max_derivative(3)).fold(0.0, f64::max);
+    assert!(free_jerk > 8.0, "the test needs a jerk to bound: {free_jerk}");
+    for t in &timed.trajectories {
+        assert!(t.max_derivative(3) <= 8.0 * (1.0 + LIMIT_TOLERANCE), "{:?}: jerk {}", t.source, t.max_derivative(3));
+    }
+    let text = "[planner]\nmax_jerk = -1.0\n[[drones]]\nstart = [0.0, 0.0, 0.0]\ngoal = [1.0, 0.0, 0.0]\n";
+    let err = Scenario::from_str_as(text, Format::Toml, "jerk.toml").unwrap_err().to_string();
+    assert!(err.contains("planner.max_jerk") && err.contains("-1"), "{err}");
+}
+
+/// Per-drone limits (the `[[drones]]` keys): each timed trajectory keeps its own drone's speed,
+/// acceleration and radius, and each pair the sum of its radii, on a crossing through the centre
+/// where one large, slow drone meets three of the planner's.
+#[test]
+fn timed_trajectories_keep_each_drones_own_limits() {
+    let mut text = String::from("name = \"mixed\"\nseed = 2\n[planner]\nmethod = \"full\"\nmax_steps = 4000\n");
+    for i in 0..4 {
+        let a = std::f64::consts::FRAC_PI_2 * f64::from(i);
+        let (c, s) = (8.0 * a.cos(), 8.0 * a.sin());
+        let _ = write!(text, "[[drones]]\nstart = [{c}, {s}, 5.0]\ngoal = [{}, {}, 5.0]\n", -c, -s);
+        if i == 0 {
+            text.push_str("safety_radius = 1.0\nmax_speed = 1.0\nmax_accel = 2.0\n");
+        }
+    }
+    let s = Scenario::from_str_as(&text, Format::Toml, "mixed.toml").unwrap();
+    assert!(s.drones[0].limits.max_speed < s.params.max_speed, "the test needs a slower drone");
+    assert!(s.drones[0].limits.safety_radius > s.params.safety_radius, "and a larger one");
+    let out = plan(&s);
+    assert!(out.report.success, "{:?}", out.report.termination);
+    check_timed(&s, &out).unwrap();
+    let slow = &out.timed.as_ref().unwrap().trajectories[0];
+    assert!(slow.max_speed() <= 1.0 * (1.0 + LIMIT_TOLERANCE), "{}", slow.max_speed());
+}
+
+/// A case `full_trajectories_are_separated_and_within_limits` found: eight drones swapping past
+/// a sphere, where the resolver refined drone d6's flown path to a level of 51 pieces (over the
+/// Crazyflie's 31). Finer levels over the piece budget are no longer offered.
+#[test]
+fn no_timed_trajectory_is_refined_past_the_piece_budget() {
+    let jitter = [
+        -0.0193249333217139,
+        -0.02271081109464731,
+        -0.08763898568102836,
+        -0.12302615836571976,
+        0.07046893168643317,
+        -0.1198853684871917,
+        0.0790133066760099,
+        -0.009952603576270036,
+    ];
+    let spheres = [(2.7772091207706704, 3.087749700903422, 3.2241722747332178, 0.5606970095872145)];
+    let text = swarm_toml(6.703041764678114, 1.3530295151681557, 8, &jitter, &spheres, 0);
+    let s = Scenario::from_str_as(&text, Format::Toml, "gen.toml").unwrap();
+    let out = plan(&s);
+    assert_eq!(out.report.collisions, 0);
+    check_timed(&s, &out).unwrap();
 }

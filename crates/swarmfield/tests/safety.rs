@@ -215,7 +215,10 @@ fn a_drone_walled_in_is_reported_blocked_early() {
     assert!(fly(&scenario).collisions > 0);
 }
 
-/// The keys a report had before the safety layer and the guide, recursively: what the pins hold.
+/// The keys a report had before the safety layer and the guide, recursively, less the
+/// timed-trajectory keys (`trajectory_*`, top-level and per drone): what the pins hold that must
+/// not change. The timed trajectories were rebuilt on purpose (issue 15, smooth timing); every
+/// other key still matches bit for bit.
 fn without_new_keys(value: &serde_json::Value) -> serde_json::Value {
     match value {
         serde_json::Value::Object(map) => map
@@ -224,7 +227,7 @@ fn without_new_keys(value: &serde_json::Value) -> serde_json::Value {
                 !matches!(
                     k.as_str(),
                     "safety" | "filter_interventions" | "stopped_drones" | "guide_length" | "guide_replans"
-                )
+                ) && !k.starts_with("trajectory_")
             })
             .map(|(k, v)| (k.clone(), without_new_keys(v)))
             .collect(),
@@ -236,7 +239,10 @@ fn without_new_keys(value: &serde_json::Value) -> serde_json::Value {
 #[test]
 fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
     // tests/pinned holds `run --json --method M` of every bundled scene and method, made by the
-    // release before the safety layer existed (so before world surfaces too).
+    // release before the safety layer existed (so before world surfaces too). The comparison
+    // skips exactly the timed-trajectory keys (`trajectory_*`, top-level and per drone, in both
+    // the pins and the report): issue 15 rebuilt the timing on purpose. Every other key must
+    // match bit for bit.
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let mut checked = 0;
     for entry in std::fs::read_dir(format!("{root}/scenarios")).unwrap() {
@@ -258,7 +264,7 @@ fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
             )
             .unwrap();
             let report = serde_json::to_value(Simulation::new(&scenario, SimOptions::default()).run().report).unwrap();
-            assert_eq!(without_new_keys(&report), pinned, "{name} {method}");
+            assert_eq!(without_new_keys(&report), without_new_keys(&pinned), "{name} {method}");
             checked += 1;
         }
     }

@@ -22,7 +22,8 @@ mod clock;
 mod metrics;
 mod observer;
 mod outcome;
-#[cfg(test)]
+// The tests read the bundled scenario files.
+#[cfg(all(test, feature = "io"))]
 mod tests;
 mod trajectory;
 

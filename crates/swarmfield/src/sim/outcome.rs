@@ -3,11 +3,10 @@
 
 use super::{Record, Simulation, TerminationReason, Trajectory};
 use crate::math::{Real, Vec3};
-use crate::obstacle::path_clear_of_sweeps;
 use crate::planner::EscapeEvent;
 use crate::report::{DroneReport, RunReport, SlotReport};
 use crate::shortcut::{Shortcut, shortcut};
-use crate::timing::{TimedSwarm, TimedTrajectory, TimingLimits, time_swarm};
+use crate::timing::{SwarmPaths, TimedSwarm, TimingLimits, time_swarm};
 use serde::Serialize;
 
 /// Everything a plan produced.
@@ -129,50 +128,34 @@ impl Simulation {
         }
     }
 
-    /// Times the shortened paths (those that keep their buffer) and the flown ones, and
-    /// resolves conflicts between drones ([`crate::timing`]).
+    /// Times the shortened paths and the flown ones, and resolves conflicts between drones
+    /// ([`crate::timing`]). A drone that follows a moving formation keeps its flown path: its
+    /// timing is the formation's.
     fn time_trajectories(&self, shortened: &[Shortcut]) -> TimedSwarm {
         let params = self.planner.params();
         let trajectory = self.recorder.trajectory();
-        let times: Vec<f64> = trajectory.frames.iter().map(|f| f.time_s).collect();
-        let flown: Vec<TimedTrajectory> =
-            (0..self.positions.len()).map(|i| TimedTrajectory::flown(&times, &trajectory.path(i))).collect();
+        let flown: Vec<Vec<Vec3>> = (0..self.positions.len()).map(|i| trajectory.path(i)).collect();
         let via_points: Vec<Option<Vec<Vec3>>> = (0..self.positions.len())
             .map(|i| {
                 shortened
                     .get(i)
-                    .filter(|s| {
-                        s.keeps_buffer
-                            && self.clear_of_moving_obstacles(i, &s.points)
-                            && !self.formation.as_ref().is_some_and(|f| f.moves_drone(i))
-                    })
+                    .filter(|_| !self.formation.as_ref().is_some_and(|f| f.moves_drone(i)))
                     .map(|s| s.points.clone())
             })
             .collect();
-        // One set of limits for the swarm: with drones of their own limits, the most cautious
-        // (the largest radius, the lowest speed and acceleration), which every drone can fly
-        // and which keeps every pair apart.
+        // Each drone keeps its own limits; a pair keeps the sum of its radii apart.
         let limits = self.planner.limits();
-        let fold = |f: fn(&crate::DroneLimits) -> Real, pick: fn(Real, Real) -> Real| {
-            limits.iter().map(f).reduce(pick).unwrap_or_else(|| f(&params.drone_limits()))
+        let largest_radius = limits.iter().map(|l| l.safety_radius).fold(params.safety_radius, Real::max);
+        let timing =
+            TimingLimits { max_jerk: params.max_jerk, reach: params.influence_distance + 2.0 * largest_radius };
+        let paths = SwarmPaths {
+            shortened: &via_points,
+            flown: &flown,
+            limits,
+            dt_s: params.dt,
+            obstacles: self.planner.all_obstacles(),
         };
-        let safety_radius = fold(|l| l.safety_radius, Real::max);
-        let limits = TimingLimits {
-            safety_radius,
-            max_speed: fold(|l| l.max_speed, Real::min),
-            max_accel: fold(|l| l.max_accel, Real::min),
-            reach: params.influence_distance + 2.0 * safety_radius,
-        };
-        time_swarm(&via_points, &flown, self.metrics.min_separation, limits)
-    }
-
-    /// Whether a shortened path keeps the shortcut buffer from everything the moving obstacles
-    /// sweep. Its new segments always do; a flown step inside a swept region was clear only at
-    /// the time it was flown, so such a path is not retimed: the drone keeps its flown timing.
-    fn clear_of_moving_obstacles(&self, drone: usize, points: &[Vec3]) -> bool {
-        let params = self.planner.params();
-        let need = self.planner.limits()[drone].safety_radius + params.shortcut_buffer;
-        path_clear_of_sweeps(self.planner.moving_obstacles().map(|(_, o)| o), points, need)
+        time_swarm(&paths, timing)
     }
 
     /// The swarm-wide figures: sums and extremes over the drones' reports, and the metrics'
