@@ -31,21 +31,7 @@ impl Obstacle {
         };
         let c = self.shape.center();
         let r = self.shape.bounding_radius();
-        let bb = self.shape.aabb();
-        let swept_box = m.swept_pieces().into_iter().fold(bb, |acc, (p, q, ray)| {
-            let mut piece =
-                Aabb { min: bb.min + p.min(if ray { p } else { q }), max: bb.max + p.max(if ray { p } else { q }) };
-            if ray {
-                for k in 0..3 {
-                    if q[k] < 0.0 {
-                        piece.min[k] = Real::NEG_INFINITY;
-                    } else if q[k] > 0.0 {
-                        piece.max[k] = Real::INFINITY;
-                    }
-                }
-            }
-            acc.union(piece)
-        });
+        let swept_box = self.swept_aabb();
         let box_bound = convex_segment_min(a, b, |x| swept_box.distance_to_point(x));
         let ball_bound = m
             .swept_pieces()
@@ -64,6 +50,41 @@ impl Obstacle {
         // The box distance is unsigned (zero on and inside the hull): it bounds the signed
         // distance from below only where it is positive.
         if box_bound > 0.0 { box_bound.max(ball_bound) } else { ball_bound }
+    }
+
+    /// A box holding everything the obstacle sweeps from `t = 0` on: the shape's box for a
+    /// static obstacle; for a moving one the union of the shape's box moved over each piece of
+    /// its path, unbounded along a velocity's non-zero components (never NaN). The sets that
+    /// [`Obstacle::swept_segment_distance`] measures lie inside it, so the distance from a
+    /// point to this box never exceeds the distance to the swept set.
+    ///
+    /// ```
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::obstacle::{Motion, Obstacle};
+    /// use swarmfield::math::Vec3;
+    /// let o = Obstacle { shape: Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 }), motion: Some(Motion::Velocity(Vec3::X)) };
+    /// let b = o.swept_aabb();
+    /// assert_eq!((b.min, b.max.y), (Vec3::splat(-1.0), 1.0));
+    /// assert_eq!(b.max.x, f64::INFINITY);
+    /// ```
+    #[must_use]
+    pub fn swept_aabb(&self) -> Aabb {
+        let bb = self.shape.aabb();
+        let Some(m) = &self.motion else { return bb };
+        m.swept_pieces().into_iter().fold(bb, |acc, (p, q, ray)| {
+            let mut piece =
+                Aabb { min: bb.min + p.min(if ray { p } else { q }), max: bb.max + p.max(if ray { p } else { q }) };
+            if ray {
+                for k in 0..3 {
+                    if q[k] < 0.0 {
+                        piece.min[k] = Real::NEG_INFINITY;
+                    } else if q[k] > 0.0 {
+                        piece.max[k] = Real::INFINITY;
+                    }
+                }
+            }
+            acc.union(piece)
+        })
     }
 
     /// Exact minimum signed distance of the segment `a`-`b` to the set the obstacle sweeps
