@@ -122,6 +122,67 @@ impl ObstacleIndex {
         }
     }
 
+    /// Calls `f(j)` for every indexed obstacle `j` whose bounding box, grown by `radius` on
+    /// every side, the segment `a`-`b` meets (closed), the unbounded ones included, until `f`
+    /// returns `false`; returns whether it never did. The order is unspecified.
+    ///
+    /// The grown box is the box's Minkowski sum with a cube of half-edge `radius`, which holds
+    /// its sum with a ball of that radius: every box within Euclidean distance `radius` of some
+    /// point of the segment is visited (and some up to `sqrt(3) radius` away). A caller that
+    /// must not miss a box through rounding adds a small slack to `radius` (the test is
+    /// computed in floating point; a NaN in it only lets a box through).
+    ///
+    /// ```
+    /// use swarmfield::spatial::ObstacleIndex;
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// let ball = |x: f64, y: f64| Shape::Sphere(Sphere { center: Vec3::new(x, y, 0.0), radius: 1.0 });
+    /// let shapes = [ball(5.0, 2.5), ball(5.0, -4.0), ball(20.0, 0.0)];
+    /// let index = ObstacleIndex::new(shapes.iter().enumerate().map(|(j, s)| (j, s.aabb())));
+    /// let mut near = Vec::new();
+    /// assert!(index.all_near_segment(Vec3::ZERO, Vec3::new(10.0, 0.0, 0.0), 1.5, |j| {
+    ///     near.push(j);
+    ///     true
+    /// }));
+    /// assert_eq!(near, vec![0]);
+    /// // Stopped at the first `false`.
+    /// assert!(!index.all_near_segment(Vec3::ZERO, Vec3::new(30.0, 0.0, 0.0), 5.0, |_| false));
+    /// ```
+    pub fn all_near_segment(&self, a: Vec3, b: Vec3, radius: Real, mut f: impl FnMut(usize) -> bool) -> bool {
+        let d = b - a;
+        for (bx, j) in &self.unbounded {
+            if segment_meets(bx, a, d, radius) && !f(*j as usize) {
+                return false;
+            }
+        }
+        if self.nodes.is_empty() {
+            return true;
+        }
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = self.nodes[stack[top] as usize];
+            if !segment_meets(&node.bounds, a, d, radius) {
+                continue;
+            }
+            if node.count > 0 {
+                let (lo, hi) = (node.start as usize, (node.start + node.count) as usize);
+                for (bx, j) in &self.items[lo..hi] {
+                    if segment_meets(bx, a, d, radius) && !f(*j as usize) {
+                        return false;
+                    }
+                }
+            } else {
+                // Depth as in `for_each_within`.
+                stack[top] += 1;
+                stack[top + 1] = node.start;
+                top += 2;
+            }
+        }
+        true
+    }
+
     /// Bytes held by the index.
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
@@ -134,6 +195,31 @@ impl ObstacleIndex {
 /// infinite on both sides (never NaN for a finite `p`).
 fn dist_sq(b: &Aabb, p: Vec3) -> Real {
     (b.min - p).max(p - b.max).max(Vec3::ZERO).length_squared()
+}
+
+/// Whether the segment `a + t d`, `t` in `[0, 1]`, meets the box grown by `radius` on every
+/// side (closed; a slab test). Boxes may be infinite on either side of an axis; a NaN in an
+/// interval end (an infinite inverse times zero) is ignored by `max`/`min`, which only lets the
+/// box through.
+fn segment_meets(bx: &Aabb, a: Vec3, d: Vec3, radius: Real) -> bool {
+    let (mut lo, mut hi): (Real, Real) = (0.0, 1.0);
+    for k in 0..3 {
+        let (min, max) = (bx.min[k] - radius, bx.max[k] + radius);
+        if d[k] == 0.0 {
+            if a[k] < min || a[k] > max {
+                return false;
+            }
+        } else {
+            let (t0, t1) = ((min - a[k]) / d[k], (max - a[k]) / d[k]);
+            let (t0, t1) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
+            lo = lo.max(t0);
+            hi = hi.min(t1);
+            if lo > hi {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// Builds the subtree over `items` (whose first item is at `offset` in the whole list) and
@@ -216,6 +302,58 @@ mod tests {
                 for (j, shape) in shapes.iter().enumerate() {
                     if shape.distance(p).distance <= r {
                         prop_assert!(found.contains(&j), "shape {j} at {} not found", shape.distance(p).distance);
+                    }
+                }
+            }
+        }
+    }
+
+    proptest! {
+        /// The segment query visits exactly the boxes that the slab test accepts, and among
+        /// them every box within Euclidean distance `r` of the segment.
+        #[test]
+        fn segment_query_finds_every_box_near_the_segment(
+            boxes in proptest::collection::vec(
+                ((-40.0..40.0f64, -40.0..40.0f64, -40.0..40.0f64), (0.0..6.0f64, 0.0..6.0f64, 0.0..6.0f64)),
+                0..150,
+            ),
+            unbounded in proptest::collection::vec((prop_oneof![Just(0usize), Just(1), Just(2)], -40.0..40.0f64, any::<bool>()), 0..4),
+            segments in proptest::collection::vec(
+                ((-50.0..50.0f64, -50.0..50.0f64, -50.0..50.0f64), (-50.0..50.0f64, -50.0..50.0f64, -50.0..50.0f64), 0usize..4),
+                1..20,
+            ),
+            r in 0.0..6.0f64,
+        ) {
+            let mut all: Vec<Aabb> = boxes
+                .iter()
+                .map(|&((x, y, z), (w, h, d))| Aabb { min: Vec3::new(x, y, z), max: Vec3::new(x + w, y + h, z + d) })
+                .collect();
+            for &(axis, offset, below) in &unbounded {
+                let mut bx = Aabb { min: Vec3::splat(Real::NEG_INFINITY), max: Vec3::splat(Real::INFINITY) };
+                if below { bx.max[axis] = offset } else { bx.min[axis] = offset }
+                all.push(bx);
+            }
+            let index = ObstacleIndex::new(all.iter().copied().enumerate());
+            for &((ax, ay, az), (bx, by, bz), flat) in &segments {
+                let a = Vec3::new(ax, ay, az);
+                // Some segments parallel to an axis plane, or a point.
+                let mut b = Vec3::new(bx, by, bz);
+                if flat < 3 { b[flat] = a[flat] }
+                let b = if flat == 3 && ax > 40.0 { a } else { b };
+                let mut found = Vec::new();
+                let whole = index.all_near_segment(a, b, r, |j| {
+                    found.push(j);
+                    true
+                });
+                prop_assert!(whole);
+                found.sort_unstable();
+                let expected: Vec<usize> = (0..all.len()).filter(|&j| segment_meets(&all[j], a, b - a, r)).collect();
+                prop_assert_eq!(&found, &expected);
+                for (j, bx) in all.iter().enumerate() {
+                    // A sampled upper bound of the distance from the segment to the box.
+                    let near = (0..=200).any(|s| bx.distance_to_point(a.lerp(b, f64::from(s) / 200.0)) <= r);
+                    if near {
+                        prop_assert!(found.contains(&j), "box {j} within {r} of {a}-{b} not found");
                     }
                 }
             }
