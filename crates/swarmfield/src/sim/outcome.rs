@@ -6,7 +6,8 @@ use crate::math::{Real, Vec3};
 use crate::obstacle::path_clear_of_sweeps;
 use crate::planner::EscapeEvent;
 use crate::report::{DroneReport, RunReport, SlotReport};
-use crate::shortcut::{Shortcut, shortcut};
+use crate::shortcut::{Shortcut, ShortcutObstacles};
+use crate::spatial::IndexKind;
 use crate::timing::{TimedSwarm, TimedTrajectory, TimingLimits, time_swarm};
 use serde::Serialize;
 
@@ -40,11 +41,17 @@ impl Simulation {
         let goals = self.planner.goals();
         let shortcut_ran = params.method.shortcuts() && self.options.record != Record::None;
         let shortened: Vec<Shortcut> = if shortcut_ran {
+            // Indexed once for every drone's path; the all-pairs oracle visits every obstacle
+            // per segment (both give the same paths, bit for bit).
+            let obstacles = self.planner.all_obstacles();
+            let obstacles = match self.planner.index() {
+                IndexKind::Grid => ShortcutObstacles::new(obstacles),
+                IndexKind::None => ShortcutObstacles::all_pairs(obstacles),
+            };
             (0..self.positions.len())
                 .map(|i| {
-                    shortcut(
+                    obstacles.shortcut(
                         &trajectory.path(i),
-                        self.planner.all_obstacles(),
                         self.planner.limits()[i].safety_radius,
                         params.shortcut_buffer,
                     )

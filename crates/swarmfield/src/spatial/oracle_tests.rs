@@ -165,3 +165,40 @@ fn guided_runs_are_bit_identical_on_any_thread_count_and_either_search() {
     assert_eq!(one.guides, two.guides);
     assert!(one.report.drones.iter().all(|d| d.guide_length.is_some()), "every drone has a route");
 }
+
+/// Issue 14: the `full` method's shortcut goes through its own index of everything the
+/// obstacles sweep; it shortens every drone's recorded path exactly as the all-pairs search
+/// does, among world surfaces and with obstacles moving (a velocity and waypoints), and the
+/// whole outcome (report, shortened paths, timed trajectories) is the same.
+#[test]
+fn indexed_and_all_pairs_shortcuts_give_the_same_full_run() {
+    use crate::obstacle::{Motion, Waypoint};
+    let mut scenario = walled_crossing_scene(12, 40, 6, Method::Full);
+    scenario.params.max_steps = 400;
+    let centre = scenario.drones.iter().map(|d| d.start).sum::<Vec3>() / scenario.drones.len() as Real;
+    let ball = |c: Vec3| Shape::Sphere(Sphere { center: c, radius: 0.6 });
+    scenario.obstacles.push(Obstacle {
+        shape: ball(centre + Vec3::new(0.0, 9.0, 0.5)),
+        motion: Some(Motion::Velocity(Vec3::new(0.0, -0.4, 0.0))),
+    });
+    scenario.obstacles.push(Obstacle {
+        shape: ball(centre + Vec3::new(6.0, 0.0, -0.5)),
+        motion: Some(Motion::Waypoints(vec![
+            Waypoint { time_s: 0.0, position: centre + Vec3::new(6.0, 0.0, -0.5) },
+            Waypoint { time_s: 10.0, position: centre + Vec3::new(-6.0, 2.0, -0.5) },
+        ])),
+    });
+    let on = |index| Simulation::new(&scenario, SimOptions { record: Record::Every(1), index }).run();
+    let (all, indexed) = (on(IndexKind::None), on(IndexKind::Grid));
+    let json = |o: &PlanOutcome| {
+        (
+            serde_json::to_string(&o.report).unwrap(),
+            serde_json::to_string(&o.shortened).unwrap(),
+            serde_json::to_string(&o.timed).unwrap(),
+        )
+    };
+    assert_eq!(json(&indexed), json(&all));
+    // The shortcut ran and shortened.
+    assert_eq!(all.shortened.len(), 12);
+    assert!(all.report.optimized_length < all.report.path_length, "{:?}", all.report.optimized_length);
+}
