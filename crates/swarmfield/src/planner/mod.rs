@@ -69,7 +69,7 @@ use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex}
 use roster::Roster;
 use schedule::Schedule;
 use std::sync::Arc;
-use step::{DroneMemory, Neighbours, StepContext};
+use step::{DroneMemory, Neighbours, StepBuffers, StepContext};
 use tracked::Tracked;
 
 /// One drone's command for the next interval.
@@ -144,6 +144,8 @@ pub struct Planner {
     /// The velocity commands of a step, before they become [`Command`]s (kept for its
     /// allocation).
     velocities: Vec<Vec3>,
+    /// The step's scratch, kept for its allocations.
+    buffers: StepBuffers,
     /// The scene's guide (`guided`; built at the first plan).
     guide: Option<Arc<Guide>>,
     /// The moving obstacles' shapes now (`guided`: what a replan goes round).
@@ -272,6 +274,7 @@ impl Planner {
             tracked: Tracked::default(),
             last_command_s: None,
             velocities: Vec::new(),
+            buffers: StepBuffers::default(),
             guide: None,
             moving_shapes: Vec::new(),
         };
@@ -491,8 +494,8 @@ impl Planner {
             reciprocal: self.params.reciprocal_rule(),
             follow,
         };
-        ctx.command_all(&mut velocity_commands, &mut self.drones);
-        let settled = ctx.settle(&mut velocity_commands, &mut self.drones);
+        ctx.command_all(&mut velocity_commands, &mut self.drones, &mut self.buffers);
+        let settled = ctx.settle(&mut velocity_commands, &mut self.drones, &mut self.buffers);
         self.filter_stats.rounds += settled.rounds as u64;
         self.filter_stats.resolved += settled.resolved as u64;
         let tolerance = self.params.goal_tolerance;

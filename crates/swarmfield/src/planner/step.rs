@@ -32,7 +32,8 @@ use crate::math::{Real, Vec3};
 use crate::obstacle::{MovingSnapshot, Obstacle};
 use crate::params::{DroneLimits, PlannerParams, StallParams};
 use crate::safety::{
-    Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, Settled, filter_with_guidance, settle_strained,
+    Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, SettleBuffers, Settled, filter_with_guidance,
+    settle_strained_in,
 };
 use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
 
@@ -189,12 +190,25 @@ struct DroneSetup {
 /// A drone's repulsive sources, each tagged with its obstacle or drone index.
 pub(super) type Sources = Vec<(u32, RepulsiveSource)>;
 
-/// Per-thread scratch of a step.
-#[derive(Default)]
+/// Per-thread scratch of a step (every pass clears what it uses first, so what a buffer held
+/// before never reaches a result).
+#[derive(Clone, Debug, Default)]
 pub(super) struct Scratch {
     sources: Sources,
     half_spaces: Vec<HalfSpace>,
     guidance: Vec<HalfSpace>,
+}
+
+/// What the planner keeps from step to step only for its allocations: once they have grown to
+/// the swarm's working size, a step on the calling thread allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub(super) struct StepBuffers {
+    /// The scratch of the serial path and of the strained rounds.
+    scratch: Scratch,
+    /// Every drone's filter result, during the strained rounds.
+    results: Vec<Filtered>,
+    /// The strained rounds' lists.
+    settle: SettleBuffers,
 }
 
 /// Clearances (world units) within which a step gathers each drone's obstacles and drones.
@@ -429,22 +443,33 @@ impl StepContext<'_> {
 
     /// After [`StepContext::command_all`]: while some drone is strained, its neighbours filter
     /// again (rounds of [`settle_strained`]); `commands` and `drones` hold the final results.
-    pub(super) fn settle(&self, commands: &mut [Vec3], drones: &mut [DroneMemory]) -> Settled {
+    pub(super) fn settle(
+        &self,
+        commands: &mut [Vec3],
+        drones: &mut [DroneMemory],
+        buffers: &mut StepBuffers,
+    ) -> Settled {
+        // Room for the whole swarm from the first step on: a strained round, however rare, then
+        // finds its lists grown.
+        buffers.results.reserve(drones.len().saturating_sub(buffers.results.len()));
+        buffers.settle.reserve(drones.len());
         if self.params.safety_limits().is_none() || !drones.iter().any(|d| d.filter.result.strained) {
             return Settled::default();
         }
-        let mut results: Vec<Filtered> = drones.iter().map(|d| d.filter.result).collect();
-        let mut scratch = Scratch::default();
+        let StepBuffers { scratch, results, settle } = buffers;
+        results.clear();
+        results.extend(drones.iter().map(|d| d.filter.result));
         let n = drones.len();
-        let stats = settle_strained(
-            &mut results,
+        let stats = settle_strained_in(
+            settle,
+            results,
             |i, out| match self.neighbours {
                 Neighbours::AllPairs => out.extend(0..n),
                 Neighbours::Indexed { lists, .. } => out.extend(lists.candidates(i).iter().map(|&k| k as usize)),
             },
-            |k, res| self.resolve(k, &mut drones[k], &mut scratch, res),
+            |k, res| self.resolve(k, &mut drones[k], scratch, res),
         );
-        for ((cmd, d), r) in commands.iter_mut().zip(drones.iter_mut()).zip(results) {
+        for ((cmd, d), &r) in commands.iter_mut().zip(drones.iter_mut()).zip(results.iter()) {
             d.filter.result = r;
             *cmd = r.velocity;
         }
@@ -452,8 +477,9 @@ impl StepContext<'_> {
     }
 
     /// Every drone's command into `commands`, its memory in `drones` updated: in parallel from
-    /// [`PARALLEL_MIN_DRONES`] drones on (with the `parallel` feature), in index order below.
-    pub(super) fn command_all(&self, commands: &mut [Vec3], drones: &mut [DroneMemory]) {
+    /// [`PARALLEL_MIN_DRONES`] drones on (with the `parallel` feature, each task with scratch of
+    /// its own), in index order below, in the scratch of `buffers`.
+    pub(super) fn command_all(&self, commands: &mut [Vec3], drones: &mut [DroneMemory], buffers: &mut StepBuffers) {
         let work = |scratch: &mut Scratch, (i, (cmd, memory)): (usize, (&mut Vec3, &mut DroneMemory))| {
             *cmd = self.drone_command(i, memory, scratch);
         };
@@ -468,7 +494,7 @@ impl StepContext<'_> {
                 .for_each_init(Scratch::default, work);
             return;
         }
-        let mut scratch = Scratch::default();
-        commands.iter_mut().zip(drones.iter_mut()).enumerate().for_each(|item| work(&mut scratch, item));
+        let scratch = &mut buffers.scratch;
+        commands.iter_mut().zip(drones.iter_mut()).enumerate().for_each(|item| work(scratch, item));
     }
 }

@@ -60,7 +60,7 @@ mod swarm;
 
 pub use lp::{HalfSpace, closest_feasible, least_violating, least_violating_after, least_violating_soft};
 pub use reciprocal::ReciprocalRule;
-pub use swarm::{Settled, settle_strained};
+pub use swarm::{SettleBuffers, Settled, settle_strained, settle_strained_in};
 
 use crate::math::{Real, Vec3, clamp_length, segment_closest_t, unit_or};
 use serde::{Deserialize, Serialize};

@@ -46,21 +46,78 @@ pub struct Settled {
 /// ```
 pub fn settle_strained(
     results: &mut [Filtered],
+    neighbours: impl FnMut(usize, &mut Vec<usize>),
+    resolve: impl FnMut(usize, &[Filtered]) -> Filtered,
+) -> Settled {
+    settle_strained_in(&mut SettleBuffers::default(), results, neighbours, resolve)
+}
+
+/// The working lists of [`settle_strained_in`], kept between steps for their allocations.
+///
+/// Each list holds at most one entry per drone, except what `neighbours` writes for one drone:
+/// after [`SettleBuffers::reserve`] for `n` drones, settling `n` drones allocates nothing while
+/// `neighbours` writes at most `n` (each drone at most once, as a neighbour list does).
+#[derive(Clone, Debug, Default)]
+pub struct SettleBuffers {
+    frontier: Vec<usize>,
+    affected: Vec<usize>,
+    /// Whether a drone is in `affected` (one flag per drone).
+    marked: Vec<bool>,
+    found: Vec<usize>,
+    solved: Vec<(usize, Filtered)>,
+}
+
+impl SettleBuffers {
+    /// Room for a swarm of `n` drones.
+    pub fn reserve(&mut self, n: usize) {
+        self.frontier.reserve(n.saturating_sub(self.frontier.len()));
+        self.affected.reserve(n.saturating_sub(self.affected.len()));
+        self.marked.reserve(n.saturating_sub(self.marked.len()));
+        self.found.reserve(n.saturating_sub(self.found.len()));
+        self.solved.reserve(n.saturating_sub(self.solved.len()));
+    }
+}
+
+/// [`settle_strained`] in the lists of `buffers` (cleared first; the result does not depend on
+/// what they held): a caller that keeps them from step to step allocates only while they grow.
+///
+/// ```
+/// use swarmfield::safety::{Filtered, SettleBuffers, settle_strained_in};
+/// use swarmfield::math::Vec3;
+/// let ok = Filtered { velocity: Vec3::X, changed: false, strained: false };
+/// let mut buffers = SettleBuffers::default();
+/// let mut results = vec![Filtered { strained: true, ..ok }, ok];
+/// let stats = settle_strained_in(&mut buffers, &mut results, |_, out| out.extend([0, 1]), |_, _| ok);
+/// assert_eq!((stats.rounds, stats.resolved), (1, 1));
+/// ```
+pub fn settle_strained_in(
+    buffers: &mut SettleBuffers,
+    results: &mut [Filtered],
     mut neighbours: impl FnMut(usize, &mut Vec<usize>),
     mut resolve: impl FnMut(usize, &[Filtered]) -> Filtered,
 ) -> Settled {
     let mut stats = Settled::default();
-    let mut frontier: Vec<usize> = (0..results.len()).filter(|&i| results[i].strained).collect();
-    let (mut affected, mut found, mut solved) = (Vec::new(), Vec::new(), Vec::new());
+    buffers.reserve(results.len());
+    let SettleBuffers { frontier, affected, marked, found, solved } = buffers;
+    frontier.clear();
+    frontier.extend((0..results.len()).filter(|&i| results[i].strained));
+    marked.clear();
+    marked.resize(results.len(), false);
     while !frontier.is_empty() {
         affected.clear();
-        for &i in &frontier {
+        for &i in frontier.iter() {
             found.clear();
-            neighbours(i, &mut found);
-            affected.extend(found.iter().copied().filter(|&k| k != i && !results[k].strained));
+            neighbours(i, found);
+            // Each drone once (the flag), so `affected` never holds more than the swarm.
+            for &k in found.iter() {
+                if k != i && !results[k].strained && !marked[k] {
+                    marked[k] = true;
+                    affected.push(k);
+                }
+            }
         }
         affected.sort_unstable();
-        affected.dedup();
+        affected.iter().for_each(|&k| marked[k] = false);
         if affected.is_empty() {
             break;
         }
@@ -69,7 +126,7 @@ pub fn settle_strained(
         solved.clear();
         solved.extend(affected.iter().map(|&k| (k, resolve(k, results))));
         frontier.clear();
-        for &(k, result) in &solved {
+        for &(k, result) in solved.iter() {
             results[k] = result;
             if result.strained {
                 frontier.push(k);

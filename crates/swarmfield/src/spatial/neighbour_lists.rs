@@ -14,6 +14,10 @@ use crate::math::{Real, Vec3};
 
 /// Cached candidate neighbours of every drone.
 ///
+/// A rebuild reuses the lists' allocations and gives every list room for as many drones as the
+/// longest list has ever held: once some drone has met the swarm's densest neighbourhood, a
+/// rebuild allocates nothing (a drone that flies into a crowd finds its list grown already).
+///
 /// ```
 /// use swarmfield::spatial::NeighbourLists;
 /// use swarmfield::math::Vec3;
@@ -31,6 +35,8 @@ pub struct NeighbourLists {
     grid: DroneGrid,
     anchors: Vec<Vec3>,
     lists: Vec<Vec<u32>>,
+    /// The length of the longest list ever built.
+    longest: usize,
 }
 
 impl NeighbourLists {
@@ -38,7 +44,14 @@ impl NeighbourLists {
     /// than `margin / 2` since the last rebuild.
     #[must_use]
     pub fn new(radius: Real, margin: Real) -> Self {
-        Self { radius, margin, grid: DroneGrid::new(radius + margin), anchors: Vec::new(), lists: Vec::new() }
+        Self {
+            radius,
+            margin,
+            grid: DroneGrid::new(radius + margin),
+            anchors: Vec::new(),
+            lists: Vec::new(),
+            longest: 0,
+        }
     }
 
     /// Brings the lists up to date for `positions`; returns whether they were rebuilt.
@@ -51,10 +64,11 @@ impl NeighbourLists {
         self.anchors.extend_from_slice(positions);
         self.lists.resize_with(positions.len(), Vec::new);
         let reach_sq = (self.radius + self.margin) * (self.radius + self.margin);
-        let grid = &self.grid;
+        let (grid, longest) = (&self.grid, self.longest);
         let fill = |(i, list): (usize, &mut Vec<u32>)| {
             let p = positions[i];
             list.clear();
+            list.reserve(longest);
             grid.for_each_candidate(p, |k, q| {
                 if k != i && p.distance_squared(q) <= reach_sq {
                     list.push(k as u32);
@@ -66,9 +80,12 @@ impl NeighbourLists {
         if positions.len() >= crate::planner::PARALLEL_MIN_DRONES {
             use rayon::prelude::*;
             self.lists.par_iter_mut().enumerate().with_min_len(64).for_each(fill);
-            return true;
+        } else {
+            self.lists.iter_mut().enumerate().for_each(fill);
         }
+        #[cfg(not(feature = "parallel"))]
         self.lists.iter_mut().enumerate().for_each(fill);
+        self.longest = self.lists.iter().map(Vec::len).fold(self.longest, usize::max);
         true
     }
 
