@@ -14,9 +14,12 @@ use crate::math::{Real, Vec3};
 
 /// Cached candidate neighbours of every drone.
 ///
-/// A rebuild reuses the lists' allocations and gives every list room for as many drones as the
-/// longest list has ever held: once some drone has met the swarm's densest neighbourhood, a
-/// rebuild allocates nothing (a drone that flies into a crowd finds its list grown already).
+/// A rebuild reuses the lists' allocations. Below [`crate::planner::PARALLEL_MIN_DRONES`] drones
+/// (the serial step) it also gives every list room for as many drones as the longest list has
+/// ever held: once some drone has met the swarm's densest neighbourhood, a rebuild allocates
+/// nothing (a drone that flies into a crowd finds its list grown already). Larger swarms keep
+/// each list's own capacity, so memory stays proportional to the neighbours actually met (a
+/// million drones times the densest neighbourhood would not).
 ///
 /// ```
 /// use swarmfield::spatial::NeighbourLists;
@@ -64,7 +67,8 @@ impl NeighbourLists {
         self.anchors.extend_from_slice(positions);
         self.lists.resize_with(positions.len(), Vec::new);
         let reach_sq = (self.radius + self.margin) * (self.radius + self.margin);
-        let (grid, longest) = (&self.grid, self.longest);
+        let serial = positions.len() < crate::planner::PARALLEL_MIN_DRONES;
+        let (grid, longest) = (&self.grid, if serial { self.longest } else { 0 });
         let fill = |(i, list): (usize, &mut Vec<u32>)| {
             let p = positions[i];
             list.clear();
