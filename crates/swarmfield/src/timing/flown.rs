@@ -193,18 +193,20 @@ impl<'a> FlownSet<'a> {
     }
 
     /// The levels for the resolver: level 0 the coarsest certified path (kept even when not
-    /// certified: nothing finer is), finer levels only when certified clear and within the
-    /// piece budget ([`MAX_PIECES`], its start delay's rest included: a finer level has more
-    /// pieces, so none past the first that does not fit is offered).
-    pub fn levels(&self) -> FlownLevels<'_> {
+    /// certified: nothing finer is), finer levels only when certified clear and, with
+    /// `within_budget`, within the piece budget ([`MAX_PIECES`], its start delay's rest
+    /// included: a finer level has more pieces, so none past the first that does not fit is
+    /// offered). Without the budget every finer level is offered: the last resort of a crowd
+    /// whose smoothed flights cannot keep apart within the budget.
+    pub fn levels(&self, within_budget: bool) -> FlownLevels<'_> {
         FlownLevels::new(
-            |i, level| {
+            move |i, level| {
                 let base = &self.base[i];
                 if level == 0 {
                     return Some(base.path.clone());
                 }
                 let (t, clear) = self.path(i, self.spacing_at(base.level + level)?);
-                (clear && pieces_needed(&t) <= MAX_PIECES).then_some(t)
+                (clear && (!within_budget || pieces_needed(&t) <= MAX_PIECES)).then_some(t)
             },
             |i, k| recorded_separation(&self.recorded[i], &self.recorded[k]),
         )
@@ -275,7 +277,7 @@ mod tests {
         let recorded = vec![x, y];
         let obstacles = [ball];
         let set = FlownSet::new(&recorded, 0.05, &obstacles, &[0.5, 0.5], &[LIMITS, LIMITS], 0.0);
-        let levels = set.levels();
+        let levels = set.levels(true);
         let (a, b) = (levels.level(0, 0).unwrap(), levels.level(1, 0).unwrap());
         assert!(set.certified(0) && set.certified(1));
         assert!(pieces_needed(&a) <= MAX_PIECES && pieces_needed(&b) <= MAX_PIECES);
@@ -284,5 +286,24 @@ mod tests {
         let (ka, kb) = (knots(&a), knots(&b));
         assert!(kb.iter().filter(|t| !ka.contains(t)).count() <= 1, "{ka:?} {kb:?}");
         assert!(set.latest_end_s() >= a.end_time_s().max(b.end_time_s()));
+    }
+
+    #[test]
+    fn only_the_last_resort_offers_levels_past_the_budget() {
+        let (x, ball) = arc();
+        let recorded = vec![x];
+        let obstacles = [ball];
+        let set = FlownSet::new(&recorded, 0.05, &obstacles, &[0.5], &[LIMITS], 0.0);
+        let count = |within: bool| {
+            let levels = set.levels(within);
+            let all: Vec<TimedTrajectory> = (0..).map_while(|l| levels.level(0, l)).collect();
+            assert!(all.windows(2).all(|w| w[0].pieces.len() <= w[1].pieces.len()), "finer levels have more pieces");
+            all
+        };
+        let (bounded, unbounded) = (count(true), count(false));
+        assert!(bounded.iter().all(|t| pieces_needed(t) <= MAX_PIECES));
+        // The same levels as far as the budget goes, then finer ones past it.
+        assert_eq!(unbounded[..bounded.len()], bounded[..]);
+        assert!(unbounded.len() > bounded.len() && pieces_needed(unbounded.last().unwrap()) > MAX_PIECES);
     }
 }

@@ -156,7 +156,16 @@ pub fn time_swarm(paths: &SwarmPaths<'_>, limits: TimingLimits) -> TimedSwarm {
         latest_end_s: flown.latest_end_s(),
         work_budget: resolve::WORK_BUDGET,
     };
-    let resolution = resolve(&shortened, &flown.levels(), &radii, r_limits);
+    // First within a Crazyflie's piece budget; only when that leaves conflicts, again with finer
+    // flown levels past it (separation comes before the budget: such a drone cannot be
+    // exported to Crazyswarm, which refuses it by name).
+    let mut resolution = resolve(&shortened, &flown.levels(true), &radii, r_limits);
+    if resolution.conflicts_left > 0 {
+        let unbounded = resolve(&shortened, &flown.levels(false), &radii, r_limits);
+        if unbounded.conflicts_left < resolution.conflicts_left {
+            resolution = unbounded;
+        }
+    }
     let certified = |i: usize, t: &TimedTrajectory| {
         clear_of_obstacles(t, paths.obstacles, radii[i], Clock::Timed, flown.latest_end_s())
             && within_limits(t, &kinematics[i])
