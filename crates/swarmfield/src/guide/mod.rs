@@ -153,4 +153,11 @@ impl Guide {
     pub fn buffer(&self) -> Real {
         self.config.buffer
     }
+
+    /// The safety radius `r` the grid was built for (world units): every static obstacle is
+    /// grown by it.
+    #[must_use]
+    pub fn safety_radius(&self) -> Real {
+        self.config.safety_radius
+    }
 }

@@ -457,11 +457,9 @@ impl Planner {
         if self.params.method.guides() && self.guide.is_none() {
             self.plan_all(positions);
         }
-        self.moving_shapes.clear();
         if self.guide.is_some() {
-            self.moving_shapes.extend(self.schedule.moving_now.states().iter().map(|m| m.shape));
+            self.refresh_moving_shapes();
         }
-        let guide_radius = self.guide_radius();
         let follow = self.guide.as_deref().map(|guide| FollowContext {
             guide,
             lookahead: self.params.guide.lookahead,
@@ -469,7 +467,7 @@ impl Planner {
             step: self.step,
             cooldown: self.params.stall.window_steps,
             moving: &self.moving_shapes,
-            safety_radius: guide_radius,
+            safety_radius: guide.safety_radius(),
             goals_settled: self.schedule.goals_settled(),
         });
         let neighbours = match self.index {
@@ -597,9 +595,9 @@ impl Planner {
         let params = PlannerParams { safety_radius: self.guide_radius(), ..self.params };
         let guide = Arc::new(Guide::new(&statics, &points, &params));
         if self.schedule.goals_settled() {
-            let moving: Vec<Shape> = self.schedule.moving_now.states().iter().map(|m| m.shape).collect();
-            let plan =
-                |(i, d): (usize, &mut DroneMemory)| d.follower.plan(&guide, positions[i], self.goals[i], &moving);
+            self.refresh_moving_shapes();
+            let (goals, moving) = (&self.goals, &self.moving_shapes);
+            let plan = |(i, d): (usize, &mut DroneMemory)| d.follower.plan(&guide, positions[i], goals[i], moving);
             #[cfg(feature = "parallel")]
             {
                 use rayon::prelude::*;
@@ -609,6 +607,12 @@ impl Planner {
             self.drones.iter_mut().enumerate().for_each(plan);
         }
         self.guide = Some(guide);
+    }
+
+    /// The moving obstacles' shapes now, into `moving_shapes` (what a route goes round).
+    fn refresh_moving_shapes(&mut self) {
+        self.moving_shapes.clear();
+        self.moving_shapes.extend(self.schedule.moving_now.states().iter().map(|m| m.shape));
     }
 
     /// The radius the guide's routes keep from the obstacles: the largest drone's.
