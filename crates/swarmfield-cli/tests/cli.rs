@@ -666,3 +666,33 @@ fn issue13_guide_routes_reach_the_result_folder_and_the_page_and_can_be_hidden()
     assert!(shown.contains(r#""guide":[["#) && shown.contains(r#""show_guides":true"#));
     assert!(page(&["--hide-guides"]).contains(r#""show_guides":false"#));
 }
+
+#[test]
+fn issue14_classical_stops_stalled_instead_of_spending_its_budget() {
+    // paper.toml under classical: two drones stall short of their goals (GNRON), chattering in
+    // place; the run ends `stalled` after a 10 s window without progress, not at 20,000 steps.
+    let out =
+        swarmfield().args(["run", "--json", "--method", "classical"]).arg(scenario("paper.toml")).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("stopped: stalled: d1, d3"), "{stderr}");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["termination"].as_str(), Some("stalled"));
+    assert_eq!(v["stopped_drones"], serde_json::json!(["d1", "d3"]));
+    let steps = v["steps"].as_u64().unwrap();
+    assert!(steps < 2000, "{steps} steps");
+    assert_eq!(v["time_s"].as_f64(), Some(steps as f64 * 0.05));
+    // The stopped drones are exactly the unfinished ones, and the others arrived.
+    for d in v["drones"].as_array().unwrap() {
+        let stopped = v["stopped_drones"].as_array().unwrap().contains(&d["id"]);
+        assert_eq!(d["reached"].as_bool(), Some(!stopped), "{d}");
+    }
+    // Without the stop the same flight spends the whole budget and reaches no more drones.
+    let (code, full) =
+        run_json(&scenario("paper.toml"), &["--method", "classical", "--set", "planner.stop_when_stalled=false"]);
+    assert_eq!((code, full["termination"].as_str(), full["steps"].as_u64()), (1, Some("max_steps"), Some(20_000)));
+    assert_eq!(full["drones_reached"], v["drones_reached"]);
+    // A method with escapes never stops stalled: the same scene arrives.
+    let (code, escape) = run_json(&scenario("paper.toml"), &["--method", "escape"]);
+    assert_eq!((code, escape["termination"].as_str()), (0, Some("all_reached")));
+}

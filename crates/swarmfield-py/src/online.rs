@@ -207,6 +207,11 @@ impl Planner {
     }
 
     #[getter]
+    fn stalled(&self) -> Vec<bool> {
+        self.inner.stalled().collect()
+    }
+
+    #[getter]
     fn filter_interventions(&self) -> Vec<u32> {
         self.inner.filter_interventions().collect()
     }

@@ -139,3 +139,23 @@ def test_goals_drones_and_tracked_obstacles_change_in_flight():
         p.remove_drone("a")
     with pytest.raises(ValueError, match="shape"):
         p.track_obstacle("x", {"shape": "cone", "center": [0, 0, 0]}, [0, 0, 0], 0.0)
+
+
+def test_the_online_planner_says_which_drones_are_stalled_when_plan_stops():
+    # paper.toml under classical ends `stalled` (issue 14): the online loop of the same flight
+    # shows those drones stalled at the last command, and none before the first 10 s window.
+    sc = sf.Scenario.load(SCENARIOS / "paper.toml")
+    res = sf.plan(sc, method="classical", seed=7)
+    assert res.report["termination"] == "stalled"
+    p = sf.Planner(sc, method="classical", seed=7)
+    x = np.array([d["start"] for d in sc.drones], dtype=np.float64)
+    v = np.zeros_like(x)
+    ids = [d["id"] for d in sc.drones]
+    for k in range(res.report["steps"]):
+        v = p.command(x, v, k * sc.dt)
+        x = x + v * sc.dt
+        if k * sc.dt < 10.0:
+            assert not any(p.stalled)
+    assert [i for i, s in zip(ids, p.stalled) if s] == res.report["stopped_drones"]
+    # A method with escapes never stalls to a stop.
+    assert sf.plan(sc, method="escape", seed=7).report["termination"] == "all_reached"

@@ -191,6 +191,11 @@ pub struct PlannerParams {
     pub max_jerk: Option<Real>,
     /// Step budget of one plan.
     pub max_steps: usize,
+    /// Whether a run ends early, with [`crate::sim::TerminationReason::Stalled`], once every
+    /// drone short of its goal is stalled with no escape to free it ([`crate::Planner::stalled`];
+    /// methods without escapes only). `true` by default; `false` spends the whole budget, as the
+    /// paper's method does.
+    pub stop_when_stalled: bool,
     /// Goal-distance weight saturation `R` (world units): the weight is `min(rho_g, R)^p`.
     /// `None` is the paper's exact `rho_g^p`. Scenario files keep `R` above the influence
     /// distance.
@@ -302,6 +307,7 @@ impl Default for PlannerParams {
             max_accel: 6.0,
             max_jerk: None,
             max_steps: 20_000,
+            stop_when_stalled: true,
             goal_weight_saturation: Some(5.0),
             stall: StallParams {
                 step_epsilon: 0.002,

@@ -244,7 +244,7 @@ fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
     // the pins and the report): issue 15 rebuilt the timing on purpose. Every other key must
     // match bit for bit.
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
-    let mut checked = 0;
+    let (mut checked, mut stopped_early) = (0, 0);
     for entry in std::fs::read_dir(format!("{root}/scenarios")).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_stem().unwrap().to_str().unwrap().to_owned();
@@ -263,12 +263,35 @@ fn safety_off_reproduces_the_pinned_results_of_the_method_alone() {
                     .unwrap(),
             )
             .unwrap();
+            // The pins spend the whole budget where the drones stall (they predate the
+            // `stalled` stop, issue 14); the paper's method does.
+            scenario.params.stop_when_stalled = false;
             let report = serde_json::to_value(Simulation::new(&scenario, SimOptions::default()).run().report).unwrap();
             assert_eq!(without_new_keys(&report), without_new_keys(&pinned), "{name} {method}");
+            // With the stop (the default), a run that ends `stalled` is the same flight cut
+            // short: none of the drones it stops would have arrived in the rest of the budget.
+            scenario.params.stop_when_stalled = true;
+            let stopped = Simulation::new(&scenario, SimOptions::default()).run().report;
+            let full_steps = pinned["steps"].as_u64().unwrap() as usize;
+            if stopped.termination == "stalled" {
+                stopped_early += 1;
+                assert!(!method.escapes(), "{name} {method}: a method with escapes never stalls to a stop");
+                assert!(stopped.steps < full_steps, "{name} {method}");
+                assert_eq!(Some(stopped.success), pinned["success"].as_bool(), "{name} {method}");
+                assert_eq!(
+                    stopped.drones_reached as u64,
+                    pinned["drones_reached"].as_u64().unwrap(),
+                    "{name} {method}"
+                );
+                assert!(!stopped.stopped_drones.is_empty());
+            } else {
+                assert_eq!(stopped.steps, full_steps, "{name} {method}: no stop, the same run");
+            }
             checked += 1;
         }
     }
     assert!(checked >= 32, "{checked} pinned runs");
+    assert!(stopped_early >= 3, "{stopped_early} runs stopped stalled: the stop must be exercised");
 }
 
 #[test]

@@ -215,6 +215,10 @@ class Planner:
     def blocked(self) -> List[bool]:
         """Whether the safety filter holds each drone away from its goal."""
     @property
+    def stalled(self) -> List[bool]:
+        """Whether each drone is stalled with no escape to free it (classical and modified
+        only): a whole 10 s window without coming closer to its goal than ever before."""
+    @property
     def filter_interventions(self) -> List[int]: ...
     @property
     def limits(self) -> List[Dict[str, float]]:

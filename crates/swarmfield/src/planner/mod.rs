@@ -507,6 +507,12 @@ impl Planner {
                 let rho_g = positions[i].distance(self.goals[i]);
                 f.blocked.observe(f.result.changed && rho_g > tolerance, rho_g, steps, window, progress);
             }
+            if !self.params.method.escapes() {
+                let rho_g = positions[i].distance(self.goals[i]);
+                let (window, _) = blocked_window(&self.params, &self.roster.limits()[i]);
+                let fraction = self.params.stall.window_progress;
+                d.progress.observe(rho_g > tolerance, rho_g, d.free_step, steps, window, fraction);
+            }
             self.interactions.obstacles += u64::from(d.sources.obstacles);
             self.interactions.drones += u64::from(d.sources.drones);
             if d.escape_started
@@ -656,6 +662,15 @@ impl Planner {
     /// goal than the stall detector's `window_progress` of the distance it could have flown.
     pub fn blocked(&self) -> impl Iterator<Item = bool> + '_ {
         self.drones.iter().map(|d| d.filter.blocked.blocked)
+    }
+
+    /// Whether each drone is stalled with no escape to free it: under a method without escapes
+    /// (`classical`, `modified`), over the last whole window of `window_steps` steps of `dt`
+    /// outside its goal tolerance, its least goal distance came closer than ever before by
+    /// less than `window_progress` of what the attraction alone would have flown. Always
+    /// `false` under a method with escapes, where a stall starts an escape instead.
+    pub fn stalled(&self) -> impl Iterator<Item = bool> + '_ {
+        self.drones.iter().map(|d| d.progress.stalled)
     }
 
     /// The safety filter's counts so far.

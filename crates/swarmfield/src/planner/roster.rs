@@ -87,6 +87,7 @@ impl Planner {
                 self.goals[i] = goal;
                 self.drones[i].escape.restart();
                 self.drones[i].filter.blocked = Default::default();
+                self.drones[i].progress = Default::default();
             }
         }
         Ok(())

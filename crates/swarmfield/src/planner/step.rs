@@ -66,6 +66,11 @@ pub(super) struct DroneMemory {
     pub(super) non_finite_force: bool,
     /// Its route (`guided`).
     pub(super) follower: Follower,
+    /// What the attraction alone would fly in one `dt` at the last command (the stall
+    /// detector's free step, see [`crate::escape`]).
+    pub(super) free_step: Real,
+    /// Whether the drone makes progress toward its goal (methods without escapes).
+    pub(super) progress: ProgressWatch,
 }
 
 /// What the safety filter keeps of a drone.
@@ -116,6 +121,61 @@ impl BlockedWatch {
     }
 }
 
+/// Watches whether a drone outside its goal tolerance still makes progress: a *window* is
+/// `window` steps of time (of `dt`) in a row outside the tolerance; a drone whose least goal
+/// distance in a whole window came closer than its least before by less than `fraction` of its
+/// free flight in the window (the sum of its free steps, what the attraction alone would have
+/// flown) is stalled until a window shows progress or it arrives. The least distance, not the
+/// last, so a drone that chatters in place shows none whatever the phase of its chatter; the
+/// free flight, not the top speed, so a drone that converges slowly because its gains or limits
+/// are small still shows progress. The first window only sets the least distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct ProgressWatch {
+    /// The least goal distance before the current window (infinite before the first ended).
+    best: Real,
+    /// The least goal distance in the current window.
+    least: Real,
+    /// Time of the current window (steps of `dt`) and the free flight in it (world units).
+    run: Real,
+    free_flight: Real,
+    /// Whether the last whole window showed no progress.
+    pub(super) stalled: bool,
+}
+
+impl Default for ProgressWatch {
+    fn default() -> Self {
+        Self { best: Real::INFINITY, least: Real::INFINITY, run: 0.0, free_flight: 0.0, stalled: false }
+    }
+}
+
+impl ProgressWatch {
+    /// Feeds one command, `steps` (of `dt`) after the previous one, at goal distance `rho_g`,
+    /// with free step `free_step` (world units per `dt`); `outside` is whether the drone is
+    /// outside its goal tolerance.
+    pub(super) fn observe(
+        &mut self,
+        outside: bool,
+        rho_g: Real,
+        free_step: Real,
+        steps: Real,
+        window: Real,
+        fraction: Real,
+    ) {
+        if !outside {
+            *self = Self::default();
+            return;
+        }
+        self.least = self.least.min(rho_g);
+        self.run += steps;
+        self.free_flight += free_step * steps;
+        if self.run >= window {
+            self.stalled = self.best - self.least < fraction * self.free_flight;
+            self.best = self.best.min(self.least);
+            (self.least, self.run, self.free_flight) = (Real::INFINITY, 0.0, 0.0);
+        }
+    }
+}
+
 impl Default for FilterMemory {
     fn default() -> Self {
         Self {
@@ -138,6 +198,8 @@ impl DroneMemory {
             filter: FilterMemory::default(),
             non_finite_force: false,
             follower: Follower::default(),
+            free_step: 0.0,
+            progress: ProgressWatch::default(),
         }
     }
 }
@@ -329,9 +391,10 @@ impl StepContext<'_> {
         force += field.moving_force(p, goal, self.moving);
         memory.escape_started = false;
         let k = &setup.kinematics;
+        // The stall detector's free step: what the attraction alone would fly in one `dt`.
+        let rho_g = p.distance(goal);
+        let free_speed = k.max_speed.min(field.attractive_gain * rho_g).min((2.0 * k.max_accel * rho_g).sqrt());
         if self.params.method.escapes() {
-            let rho_g = p.distance(goal);
-            let free_speed = k.max_speed.min(field.attractive_gain * rho_g).min((2.0 * k.max_accel * rho_g).sqrt());
             // The world surfaces within rho0 (plane sources), which the escape is turned along.
             let surfaces = sources[..obstacle_sources]
                 .iter()
@@ -353,6 +416,7 @@ impl StepContext<'_> {
                 memory.follower.request_replan();
             }
         }
+        memory.free_step = free_speed * k.dt;
         memory.non_finite_force = !force.is_finite();
         let command = k.velocity_command(force, self.velocities[i], goal - p);
         let Some(limits) = &setup.safety.map(|l| l.at(p)) else { return command };

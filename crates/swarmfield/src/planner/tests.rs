@@ -174,3 +174,56 @@ fn issue16_measured_states_beyond_the_magnitude_rule_are_refused() {
     let err = planner.command(0.0, &x, &[Vec3::ZERO; 2], &mut Vec::new()).unwrap_err().to_string();
     assert!(err.contains("positions[1]") && err.contains("at most 1e9"), "{err}");
 }
+
+mod progress_watch {
+    use super::super::step::ProgressWatch;
+
+    const WINDOW: f64 = 200.0;
+
+    #[test]
+    fn a_drone_that_chatters_in_place_is_stalled_after_a_window_without_progress() {
+        // Free step 0.1 per dt: a window of 200 steps must bring it 0.05 x 20 = 1.0 closer.
+        let mut w = ProgressWatch::default();
+        let chatter = |k: i32| if k % 2 == 0 { 0.4 } else { 0.6 };
+        for k in 0..200 {
+            w.observe(true, 10.0 - 0.025 * f64::from(k), 0.1, 1.0, WINDOW, 0.05);
+        }
+        assert!(!w.stalled, "the first window only sets the least distance");
+        for k in 0..200 {
+            w.observe(true, chatter(k), 0.1, 1.0, WINDOW, 0.05);
+        }
+        assert!(!w.stalled, "it came from 5.0 to 0.4 in the second window");
+        for k in 0..199 {
+            w.observe(true, chatter(k + 1), 0.1, 1.0, WINDOW, 0.05);
+            assert!(!w.stalled, "a verdict only at the end of a whole window");
+        }
+        w.observe(true, 0.45, 0.1, 1.0, WINDOW, 0.05);
+        assert!(w.stalled, "a whole window never below its least, 0.4, whatever the phase");
+    }
+
+    #[test]
+    fn a_slow_but_steady_approach_is_progress_and_an_arrival_resets() {
+        // Weak attraction: the free step is small, and so is the progress, in proportion.
+        let mut w = ProgressWatch::default();
+        let mut rho = 5.0;
+        for _ in 0..2000 {
+            let free_step = 0.002 * rho;
+            w.observe(true, rho, free_step, 1.0, WINDOW, 0.05);
+            assert!(!w.stalled);
+            rho -= 0.5 * free_step;
+        }
+        // A stalled drone that arrives is not stalled any more.
+        let mut w = ProgressWatch::default();
+        for _ in 0..400 {
+            w.observe(true, 3.0, 0.1, 1.0, WINDOW, 0.05);
+        }
+        assert!(w.stalled);
+        w.observe(false, 0.05, 0.1, 1.0, WINDOW, 0.05);
+        assert!(!w.stalled);
+        // Time counts, not calls: 100 commands of 2 steps make a window too.
+        for _ in 0..200 {
+            w.observe(true, 3.0, 0.1, 2.0, WINDOW, 0.05);
+        }
+        assert!(w.stalled);
+    }
+}

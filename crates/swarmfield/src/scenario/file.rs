@@ -145,6 +145,8 @@ pub struct PlannerFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_steps: Option<u64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop_when_stalled: Option<bool>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub goal_weight_saturation: Option<DistanceOrOff>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stall_step: Option<f64>,

@@ -255,6 +255,7 @@ pub(super) fn planner_params(c: &mut Checker, p: &PlannerFile) -> PlannerParams 
         max_accel: c.number("planner.max_accel", p.max_accel, d.max_accel, positive, gt0),
         max_jerk: p.max_jerk.map(|j| c.number("planner.max_jerk", Some(j), 1.0, positive, gt0)),
         max_steps: c.count("planner.max_steps", p.max_steps, d.max_steps, 1, MAX_STEPS),
+        stop_when_stalled: p.stop_when_stalled.unwrap_or(d.stop_when_stalled),
         goal_weight_saturation: match &p.goal_weight_saturation {
             None => d.goal_weight_saturation,
             Some(DistanceOrOff::Keyword(k)) if k == "off" => None,
@@ -605,6 +606,7 @@ pub(super) fn planner_file(p: &PlannerParams) -> PlannerFile {
         max_accel: Some(p.max_accel),
         max_jerk: p.max_jerk,
         max_steps: Some(p.max_steps as u64),
+        stop_when_stalled: Some(p.stop_when_stalled),
         goal_weight_saturation: Some(
             p.goal_weight_saturation.map_or_else(|| DistanceOrOff::Keyword("off".into()), DistanceOrOff::Distance),
         ),

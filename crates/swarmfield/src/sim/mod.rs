@@ -57,6 +57,10 @@ pub enum TerminationReason {
     /// The guide proved before the flight that some drone's goal cannot be reached
     /// ([`crate::Planner::unreachable`]; `guided` only): no step is flown.
     Unreachable,
+    /// Every drone still short of its goal is stalled with no escape to free it
+    /// ([`crate::Planner::stalled`]; methods without escapes only): no drone can make
+    /// progress, so the rest of the budget would be spent in place.
+    Stalled,
 }
 
 impl TerminationReason {
@@ -69,6 +73,7 @@ impl TerminationReason {
             Self::Blocked => "blocked",
             Self::PlannerError => "planner_error",
             Self::Unreachable => "unreachable",
+            Self::Stalled => "stalled",
         }
     }
 }
@@ -283,20 +288,22 @@ impl Simulation {
         self.recorder = recorder;
     }
 
-    /// Whether some drone is short of its goal and every such drone is blocked.
-    fn all_unfinished_blocked(&self) -> bool {
+    /// Whether some drone is short of its goal and every such drone has its flag in `flags`
+    /// (one per drone, in order).
+    fn all_unfinished(&self, flags: impl Iterator<Item = bool>) -> bool {
         let tol = self.planner.params().goal_tolerance;
         let mut unfinished = self
             .positions
             .iter()
             .zip(self.planner.goals())
-            .zip(self.planner.blocked())
+            .zip(flags)
             .filter(|((p, g), _)| p.distance(**g) > tol)
             .peekable();
-        unfinished.peek().is_some() && unfinished.all(|(_, blocked)| blocked)
+        unfinished.peek().is_some() && unfinished.all(|(_, flag)| flag)
     }
 
     /// The drones that ended the run early (with [`TerminationReason::Blocked`]: the blocked;
+    /// with [`TerminationReason::Stalled`]: the stalled;
     /// with [`TerminationReason::Unreachable`]: those whose goals cannot be reached).
     fn stopped_drones(&self, termination: TerminationReason) -> Vec<String> {
         let marked = |flags: &mut dyn Iterator<Item = bool>| -> Vec<String> {
@@ -304,6 +311,7 @@ impl Simulation {
         };
         match termination {
             TerminationReason::Blocked => marked(&mut self.planner.blocked()),
+            TerminationReason::Stalled => marked(&mut self.planner.stalled()),
             TerminationReason::Unreachable => marked(&mut self.planner.unreachable()),
             TerminationReason::AllReached | TerminationReason::MaxSteps | TerminationReason::PlannerError => Vec::new(),
         }
@@ -318,8 +326,10 @@ impl Simulation {
             && self.positions.iter().zip(self.planner.goals()).all(|(p, g)| p.distance(*g) <= tol)
         {
             Some(TerminationReason::AllReached)
-        } else if self.all_unfinished_blocked() {
+        } else if self.all_unfinished(self.planner.blocked()) {
             Some(TerminationReason::Blocked)
+        } else if params.stop_when_stalled && self.all_unfinished(self.planner.stalled()) {
+            Some(TerminationReason::Stalled)
         } else if self.step >= params.max_steps {
             Some(TerminationReason::MaxSteps)
         } else {
