@@ -65,7 +65,7 @@ use crate::math::{Real, Vec3};
 use crate::obstacle::{Obstacle, Obstacles};
 use crate::params::{DroneLimits, PlannerParams};
 use crate::scenario::Scenario;
-use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex};
+use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex, SharedIndex};
 use roster::Roster;
 use schedule::Schedule;
 use std::sync::Arc;
@@ -664,10 +664,22 @@ impl Planner {
         self.filter_stats
     }
 
-    /// The drone neighbour lists of the latest [`Planner::command`] (`None` with
-    /// [`IndexKind::None`]); callers check [`NeighbourLists::covers`] before sharing them.
-    pub(crate) fn neighbour_lists(&self) -> Option<&NeighbourLists> {
-        matches!(self.index, IndexKind::Grid).then_some(&self.lists)
+    /// The drone neighbour lists of the latest [`Planner::command`] (or
+    /// [`Planner::update_lists`]) and the static obstacles' hierarchy, for sharing (`None`
+    /// with [`IndexKind::None`]); callers check [`NeighbourLists::covers`] before using the
+    /// lists.
+    pub(crate) fn shared_index(&self) -> Option<SharedIndex<'_>> {
+        matches!(self.index, IndexKind::Grid)
+            .then_some(SharedIndex { lists: &self.lists, obstacles: &self.obstacle_index })
+    }
+
+    /// Brings the drone neighbour lists up to date for `positions` ahead of the next
+    /// [`Planner::command`], which then finds them fresh for the same positions (the lists
+    /// are the ones it would have built): a simulation's metrics share them from the start.
+    pub(crate) fn update_lists(&mut self, positions: &[Vec3]) {
+        if matches!(self.index, IndexKind::Grid) {
+            self.lists.update(positions);
+        }
     }
 
     /// Replaces the obstacles seen from the next step on (moving obstacles: pass their current

@@ -38,7 +38,7 @@ use crate::obstacle::{Obstacle, StepMotion};
 use crate::params::{DroneLimits, PlannerParams};
 #[cfg(feature = "parallel")]
 use crate::planner::PARALLEL_MIN_DRONES;
-use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
+use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, SharedIndex};
 
 /// Displacements shorter than this (world units) do not count for reversals.
 const MIN_MOVE: Real = 1e-9;
@@ -141,9 +141,22 @@ pub struct MetricsAccumulator {
     /// Each drone's own safety radius (`None`: all have `safety_radius`).
     radii: Option<Vec<Real>>,
     index: IndexKind,
+    /// The metrics' own drone lists, built only when no shared ones cover the pair reach.
     lists: NeighbourLists,
-    /// The obstacle index and the boxes it was built for.
-    obstacle_index: Option<(ObstacleIndex, Vec<Aabb>)>,
+    /// The obstacle hierarchy the drones' cached lists were built with.
+    obstacle_index: IndexedObstacles,
+}
+
+/// Which obstacle hierarchy the metrics query.
+#[derive(Clone, Debug, Default)]
+enum IndexedObstacles {
+    /// None yet (or all pairs).
+    #[default]
+    Unbuilt,
+    /// The metrics' own, and the boxes it was built for.
+    Own(ObstacleIndex, Vec<Aabb>),
+    /// A caller's ([`SharedIndex`], the planner's), over this many obstacles.
+    Shared(usize),
 }
 
 /// What one drone contributes to the swarm-wide figures of a step.
@@ -368,7 +381,7 @@ impl MetricsAccumulator {
             radii: None,
             index: IndexKind::default(),
             lists: NeighbourLists::new(pair_reach, NEAR_LIST_MARGIN * pair_reach),
-            obstacle_index: None,
+            obstacle_index: IndexedObstacles::Unbuilt,
         }
     }
 
@@ -388,7 +401,7 @@ impl MetricsAccumulator {
     #[must_use]
     pub fn with_index(mut self, index: IndexKind) -> Self {
         self.index = index;
-        self.obstacle_index = None;
+        self.obstacle_index = IndexedObstacles::Unbuilt;
         self
     }
 
@@ -452,27 +465,46 @@ impl MetricsAccumulator {
         self.observe_sharing(steps_done, old, new, goals, obstacles, None, true);
     }
 
-    /// Brings the obstacle index up to date for `obstacles` (comparing every box when
-    /// `compare_boxes`, else their number); a rebuilt index drops the drones' cached lists.
-    fn index_obstacles(&mut self, obstacles: &[Obstacle], compare_boxes: bool) {
-        let fresh = self.obstacle_index.as_ref().is_some_and(|(_, boxes)| {
-            boxes.len() == obstacles.len()
-                && (!compare_boxes || boxes.iter().zip(obstacles).all(|(b, o)| *b == o.shape.aabb()))
-        });
+    /// Brings the metrics' own obstacle index up to date for `obstacles` (comparing every box
+    /// when `compare_boxes`, else their number) and returns it; a rebuilt index drops the
+    /// drones' cached lists.
+    fn index_obstacles<'s>(
+        slot: &'s mut IndexedObstacles,
+        state: &mut [DroneState],
+        obstacles: &[Obstacle],
+        compare_boxes: bool,
+    ) -> &'s ObstacleIndex {
+        let fresh = matches!(slot, IndexedObstacles::Own(_, boxes) if boxes.len() == obstacles.len()
+            && (!compare_boxes || boxes.iter().zip(obstacles).all(|(b, o)| *b == o.shape.aabb())));
         if !fresh {
             let boxes: Vec<Aabb> = obstacles.iter().map(|o| o.shape.aabb()).collect();
             let index = ObstacleIndex::new(boxes.iter().copied().enumerate());
-            self.obstacle_index = Some((index, boxes));
+            *slot = IndexedObstacles::Own(index, boxes);
+            state.iter_mut().for_each(|s| s.near.clear());
+        }
+        match slot {
+            IndexedObstacles::Own(index, _) => index,
+            IndexedObstacles::Unbuilt | IndexedObstacles::Shared(_) => unreachable!("just built"),
+        }
+    }
+
+    /// Switches to a caller's hierarchy over `count` obstacles: the metrics' own index (if
+    /// any) is freed and, when the drones' cached lists were built with another hierarchy,
+    /// they are dropped.
+    fn share_obstacles(&mut self, count: usize) {
+        if !matches!(self.obstacle_index, IndexedObstacles::Shared(n) if n == count) {
+            self.obstacle_index = IndexedObstacles::Shared(count);
             self.state.iter_mut().for_each(|s| s.near.clear());
         }
     }
 
-    /// [`MetricsAccumulator::observe`], finding drone pairs through `shared` lists (the
-    /// planner's) when they cover the pair reach at `old`, else through the metrics' own. The
-    /// obstacles' boxes are compared with the indexed ones when `compare_boxes`; a caller whose
-    /// obstacles are those of every earlier call (a simulation's) has only their number
-    /// checked.
-    #[expect(clippy::too_many_arguments, reason = "observe's inputs, the shared lists and the check")]
+    /// [`MetricsAccumulator::observe`], finding obstacles through the `shared` hierarchy (the
+    /// planner's, over exactly `obstacles`, unchanged between calls) and drone pairs through
+    /// the `shared` lists when they cover the pair reach at `old`, else through the metrics'
+    /// own index and lists. The obstacles' boxes are compared with the indexed ones when
+    /// `compare_boxes`; a caller whose obstacles are those of every earlier call (a
+    /// simulation's) has only their number checked.
+    #[expect(clippy::too_many_arguments, reason = "observe's inputs, the shared indexes and the check")]
     pub(crate) fn observe_sharing(
         &mut self,
         steps_done: usize,
@@ -480,16 +512,25 @@ impl MetricsAccumulator {
         new: &[Vec3],
         goals: &[Vec3],
         obstacles: &[Obstacle],
-        shared: Option<&NeighbourLists>,
+        shared: Option<SharedIndex<'_>>,
         compare_boxes: bool,
     ) {
-        if self.index == IndexKind::Grid {
-            self.index_obstacles(obstacles, compare_boxes);
-        }
-        let index = match (self.index, &self.obstacle_index) {
-            (IndexKind::Grid, Some((built, _))) => {
+        let index = match self.index {
+            IndexKind::Grid => {
+                let built = match shared {
+                    Some(shared) => {
+                        debug_assert_eq!(
+                            shared.obstacles.len(),
+                            obstacles.len(),
+                            "the shared index is of the obstacles"
+                        );
+                        self.share_obstacles(obstacles.len());
+                        shared.obstacles
+                    }
+                    None => Self::index_obstacles(&mut self.obstacle_index, &mut self.state, obstacles, compare_boxes),
+                };
                 let lists = match shared {
-                    Some(lists) if lists.covers(old, self.pair_reach) => lists,
+                    Some(shared) if shared.lists.covers(old, self.pair_reach) => shared.lists,
                     _ => {
                         self.lists.update(old);
                         &self.lists
@@ -497,7 +538,7 @@ impl MetricsAccumulator {
                 };
                 Some((lists, built))
             }
-            _ => None,
+            IndexKind::None => None,
         };
         let inputs = StepInputs {
             steps_done,
@@ -575,12 +616,24 @@ impl MetricsAccumulator {
 
     /// Checks the initial configuration (before any step).
     pub fn observe_start(&mut self, positions: &[Vec3], goals: &[Vec3], obstacles: &[Obstacle]) {
+        self.observe_start_sharing(positions, goals, obstacles, None);
+    }
+
+    /// [`MetricsAccumulator::observe_start`] through `shared` indexes, as
+    /// [`MetricsAccumulator::observe_sharing`] takes them.
+    pub(crate) fn observe_start_sharing(
+        &mut self,
+        positions: &[Vec3],
+        goals: &[Vec3],
+        obstacles: &[Obstacle],
+        shared: Option<SharedIndex<'_>>,
+    ) {
         for (i, p) in positions.iter().enumerate() {
             if p.distance(goals[i]) <= self.goal_tolerance {
                 self.state[i].metrics.first_reached = Some(0);
             }
         }
-        self.observe(0, positions, positions, goals, obstacles);
+        self.observe_sharing(0, positions, positions, goals, obstacles, shared, true);
         for s in &mut self.state {
             s.metrics.path_length = 0.0;
         }

@@ -133,7 +133,10 @@ impl Simulation {
         let mut metrics = MetricsAccumulator::new(n, MetricsConfig::for_drones(&p, planner.limits()))
             .with_index(options.index)
             .with_radii(planner.limits().iter().map(|l| l.safety_radius).collect());
-        metrics.observe_start(&positions, planner.goals(), planner.obstacles());
+        // The metrics share the planner's indexes: its lists, brought up to date at the starts
+        // (which its first command finds fresh), and its obstacle hierarchy.
+        planner.update_lists(&positions);
+        metrics.observe_start_sharing(&positions, planner.goals(), planner.obstacles(), planner.shared_index());
         metrics.observe_moving(&positions, &positions, 0.0, 0.0, planner.moving_obstacles());
         let mut sim = Self {
             scenario_name: scenario.name.clone(),
@@ -228,7 +231,7 @@ impl Simulation {
             &self.positions,
             self.planner.goals(),
             self.planner.obstacles(),
-            self.planner.neighbour_lists(),
+            self.planner.shared_index(),
             false,
         );
         self.metrics.observe_moving(&self.previous, &self.positions, t0, t1, self.planner.moving_obstacles());

@@ -29,6 +29,17 @@ pub use obstacle_index::ObstacleIndex;
 
 use crate::math::Real;
 
+/// A planner's indexes, lent to another user of the same positions and static obstacles (a
+/// simulation's metrics), so that the two do not each build and hold their own.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SharedIndex<'a> {
+    /// The drone neighbour lists of the latest update (the user checks
+    /// [`NeighbourLists::covers`] before using them).
+    pub(crate) lists: &'a NeighbourLists,
+    /// The hierarchy over the static obstacles.
+    pub(crate) obstacles: &'a ObstacleIndex,
+}
+
 /// Margin of the cached lists ([`NearList`], [`NeighbourLists`]) as a fraction of the query
 /// radius.
 pub const NEAR_LIST_MARGIN: Real = 0.25;
