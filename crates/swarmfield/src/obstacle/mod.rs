@@ -51,15 +51,19 @@ pub struct Obstacle {
 pub struct Obstacles {
     /// Every obstacle, in scenario order (moving ones at `t = 0`).
     all: Vec<Obstacle>,
-    /// The static ones, in scenario order.
-    fixed: Vec<Obstacle>,
+    /// The static ones, in scenario order, when some obstacle moves (`None`: every obstacle
+    /// is static, and `all` is the list of them, held once).
+    fixed: Option<Vec<Obstacle>>,
 }
 
 impl Obstacles {
     /// The set of `obstacles` (in scenario order).
     #[must_use]
     pub fn new(obstacles: Vec<Obstacle>) -> Self {
-        let fixed = obstacles.iter().filter(|o| !o.is_moving()).cloned().collect();
+        let fixed = obstacles
+            .iter()
+            .any(Obstacle::is_moving)
+            .then(|| obstacles.iter().filter(|o| !o.is_moving()).cloned().collect());
         Self { all: obstacles, fixed }
     }
 
@@ -73,7 +77,7 @@ impl Obstacles {
     /// spatial index and the metrics' static contacts use.
     #[must_use]
     pub fn static_obstacles(&self) -> &[Obstacle] {
-        &self.fixed
+        self.fixed.as_deref().unwrap_or(&self.all)
     }
 
     /// The moving obstacles with their index in [`Obstacles::all`].
@@ -84,6 +88,6 @@ impl Obstacles {
     /// Whether any obstacle moves.
     #[must_use]
     pub fn any_moving(&self) -> bool {
-        self.fixed.len() < self.all.len()
+        self.fixed.is_some()
     }
 }
