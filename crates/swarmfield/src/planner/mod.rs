@@ -60,7 +60,7 @@ use crate::error::{Error, Result};
 use crate::field::FieldParams;
 use crate::formation::Formation;
 use crate::geometry::Shape;
-use crate::guide::{FollowContext, Guide, Route};
+use crate::guide::{FollowContext, Follower, Guide, Route};
 use crate::math::{Real, Vec3};
 use crate::obstacle::{Obstacle, Obstacles};
 use crate::params::{DroneLimits, PlannerParams};
@@ -597,7 +597,8 @@ impl Planner {
         if self.schedule.goals_settled() {
             self.refresh_moving_shapes();
             let (goals, moving) = (&self.goals, &self.moving_shapes);
-            let plan = |(i, d): (usize, &mut DroneMemory)| d.follower.plan(&guide, positions[i], goals[i], moving);
+            let plan =
+                |(i, d): (usize, &mut DroneMemory)| d.follower_mut().plan(&guide, positions[i], goals[i], moving);
             #[cfg(feature = "parallel")]
             {
                 use rayon::prelude::*;
@@ -628,12 +629,12 @@ impl Planner {
 
     /// Whether the guide proved each drone's goal unreachable (`false` for other methods).
     pub fn unreachable(&self) -> impl Iterator<Item = bool> + '_ {
-        self.drones.iter().map(|d| d.follower.is_unreachable())
+        self.drones.iter().map(|d| d.follower().is_some_and(Follower::is_unreachable))
     }
 
     /// The first route planned for each drone (`None` for other methods, or without a route).
     pub fn guide_routes(&self) -> impl Iterator<Item = Option<&Route>> + '_ {
-        self.drones.iter().map(|d| d.follower.first_route())
+        self.drones.iter().map(|d| d.follower().and_then(Follower::first_route))
     }
 
     /// The length of each drone's first route (`None` for other methods, or without a route).
@@ -643,7 +644,7 @@ impl Planner {
 
     /// Routes planned again for each drone so far.
     pub fn guide_replans(&self) -> impl Iterator<Item = u32> + '_ {
-        self.drones.iter().map(|d| d.follower.replans())
+        self.drones.iter().map(|d| d.follower().map_or(0, Follower::replans))
     }
 
     /// Steps at which the safety filter changed each drone's command, so far.

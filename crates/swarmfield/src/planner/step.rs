@@ -64,8 +64,9 @@ pub(super) struct DroneMemory {
     pub(super) filter: FilterMemory,
     /// Whether the field's force of the last step was not finite (the step is refused).
     pub(super) non_finite_force: bool,
-    /// Its route (`guided`).
-    pub(super) follower: Follower,
+    /// Its route (`guided`; `None` until the guide first plans or follows it). Boxed: the
+    /// other methods, and the million-drone swarms, do without its ~150 bytes per drone.
+    pub(super) follower: Option<Box<Follower>>,
 }
 
 /// What the safety filter keeps of a drone.
@@ -137,8 +138,18 @@ impl DroneMemory {
             escape_started: false,
             filter: FilterMemory::default(),
             non_finite_force: false,
-            follower: Follower::default(),
+            follower: None,
         }
+    }
+
+    /// Its route, created fresh (as [`Follower::default`]) on first use.
+    pub(super) fn follower_mut(&mut self) -> &mut Follower {
+        self.follower.get_or_insert_with(Box::default)
+    }
+
+    /// Its route, when it has one ([`DroneMemory::follower_mut`] was called).
+    pub(super) fn follower(&self) -> Option<&Follower> {
+        self.follower.as_deref()
     }
 }
 
@@ -316,7 +327,7 @@ impl StepContext<'_> {
                         .iter()
                         .all(|&(j, _)| self.obstacles[j as usize].shape.segment_distance(a, b) >= r)
                 };
-                memory.follower.sub_goal(p, self.goals[i], follow, visible)
+                memory.follower_mut().sub_goal(p, self.goals[i], follow, visible)
             }
         };
         let rho0 = field.influence_distance;
@@ -350,7 +361,7 @@ impl StepContext<'_> {
             force += push;
             memory.escape_started = started;
             if started && self.follow.is_some() {
-                memory.follower.request_replan();
+                memory.follower_mut().request_replan();
             }
         }
         memory.non_finite_force = !force.is_finite();
