@@ -111,20 +111,24 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
 
 fn measure(config: &BenchConfig, threads: usize) -> Result<BenchReport> {
     let t0 = Instant::now();
-    let scenario = config.swarm.scenario(config.steps)?;
-    let mut sim = Simulation::new(&scenario, SimOptions { record: Record::None, index: config.index });
+    // The scenario goes once the simulation is built (it holds what it needs): its drones and
+    // obstacles would otherwise be a second copy through the whole stepping.
+    let (mut sim, n, obstacles) = {
+        let scenario = config.swarm.scenario(config.steps)?;
+        let sim = Simulation::new(&scenario, SimOptions { record: Record::None, index: config.index });
+        (sim, scenario.drones.len(), scenario.obstacles.len())
+    };
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     while sim.step().is_none() {}
     let wall_s = t1.elapsed().as_secs_f64().max(1e-9);
     let steps = sim.steps();
-    let n = scenario.drones.len();
     let agent_steps = (n * steps) as f64;
     let interactions = sim.planner().interactions() as f64;
     let drone_interactions = sim.planner().drone_interactions() as f64;
     Ok(BenchReport {
         drones: n,
-        obstacles: scenario.obstacles.len(),
+        obstacles,
         neighbours: config.swarm.neighbours,
         mean_neighbours: if agent_steps > 0.0 { drone_interactions / agent_steps } else { 0.0 },
         steps,
