@@ -20,11 +20,14 @@
 //!
 //! The sources in reach are found through [`crate::spatial`] (neighbour lists of radius
 //! `pair_reach` over the positions at the start of the step, and a hierarchy over the obstacle
-//! boxes, queried within `obstacle_reach + r_safe` through per-drone cached lists) or, with [`IndexKind::None`], by visiting every pair; the
-//! exact reach test is the same, so both give identical metrics. Each drone's part of a step
-//! depends only on the positions, so drones are processed in parallel; the swarm-wide
-//! minimum and collision count are then combined with an order-independent reduction (a total
-//! order minimum and an integer sum), so results do not depend on the thread count.
+//! boxes, queried within `obstacle_reach + r_safe` through per-drone cached lists) or, with
+//! [`IndexKind::None`], by visiting every pair; the exact reach test is the same, so both give
+//! identical metrics. In a [`crate::Simulation`] the lists and the hierarchy are the planner's,
+//! lent to the metrics (a superset of what they need, over the same positions and static
+//! obstacles), so the swarm's indexes are held once. Each drone's part of a step depends only on
+//! the positions, so drones are processed in parallel; the swarm-wide minimum and collision count
+//! are then combined with an order-independent reduction (a total order minimum and an integer
+//! sum), so results do not depend on the thread count.
 //!
 //! Contacts are kept per drone as sorted lists: a drone-obstacle contact `(i, j)` with drone
 //! `i`, a drone-drone contact `(i, k)`, `i < k`, with drone `i`. The bookkeeping is the one of
