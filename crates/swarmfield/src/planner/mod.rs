@@ -60,12 +60,12 @@ use crate::error::{Error, Result};
 use crate::field::FieldParams;
 use crate::formation::Formation;
 use crate::geometry::Shape;
-use crate::guide::{FollowContext, Guide, Route};
+use crate::guide::{FollowContext, Follower, Guide, Route};
 use crate::math::{Real, Vec3};
 use crate::obstacle::{Obstacle, Obstacles};
 use crate::params::{DroneLimits, PlannerParams};
 use crate::scenario::Scenario;
-use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex};
+use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex, SharedIndex};
 use roster::Roster;
 use schedule::Schedule;
 use std::sync::Arc;
@@ -603,7 +603,8 @@ impl Planner {
         if self.schedule.goals_settled() {
             self.refresh_moving_shapes();
             let (goals, moving) = (&self.goals, &self.moving_shapes);
-            let plan = |(i, d): (usize, &mut DroneMemory)| d.follower.plan(&guide, positions[i], goals[i], moving);
+            let plan =
+                |(i, d): (usize, &mut DroneMemory)| d.follower_mut().plan(&guide, positions[i], goals[i], moving);
             #[cfg(feature = "parallel")]
             {
                 use rayon::prelude::*;
@@ -634,12 +635,12 @@ impl Planner {
 
     /// Whether the guide proved each drone's goal unreachable (`false` for other methods).
     pub fn unreachable(&self) -> impl Iterator<Item = bool> + '_ {
-        self.drones.iter().map(|d| d.follower.is_unreachable())
+        self.drones.iter().map(|d| d.follower().is_some_and(Follower::is_unreachable))
     }
 
     /// The first route planned for each drone (`None` for other methods, or without a route).
     pub fn guide_routes(&self) -> impl Iterator<Item = Option<&Route>> + '_ {
-        self.drones.iter().map(|d| d.follower.first_route())
+        self.drones.iter().map(|d| d.follower().and_then(Follower::first_route))
     }
 
     /// The length of each drone's first route (`None` for other methods, or without a route).
@@ -649,7 +650,7 @@ impl Planner {
 
     /// Routes planned again for each drone so far.
     pub fn guide_replans(&self) -> impl Iterator<Item = u32> + '_ {
-        self.drones.iter().map(|d| d.follower.replans())
+        self.drones.iter().map(|d| d.follower().map_or(0, Follower::replans))
     }
 
     /// Steps at which the safety filter changed each drone's command, so far.
@@ -679,10 +680,22 @@ impl Planner {
         self.filter_stats
     }
 
-    /// The drone neighbour lists of the latest [`Planner::command`] (`None` with
-    /// [`IndexKind::None`]); callers check [`NeighbourLists::covers`] before sharing them.
-    pub(crate) fn neighbour_lists(&self) -> Option<&NeighbourLists> {
-        matches!(self.index, IndexKind::Grid).then_some(&self.lists)
+    /// The drone neighbour lists of the latest [`Planner::command`] (or
+    /// [`Planner::update_lists`]) and the static obstacles' hierarchy, for sharing (`None`
+    /// with [`IndexKind::None`]); callers check [`NeighbourLists::covers`] before using the
+    /// lists.
+    pub(crate) fn shared_index(&self) -> Option<SharedIndex<'_>> {
+        matches!(self.index, IndexKind::Grid)
+            .then_some(SharedIndex { lists: &self.lists, obstacles: &self.obstacle_index })
+    }
+
+    /// Brings the drone neighbour lists up to date for `positions` ahead of the next
+    /// [`Planner::command`], which then finds them fresh for the same positions (the lists
+    /// are the ones it would have built): a simulation's metrics share them from the start.
+    pub(crate) fn update_lists(&mut self, positions: &[Vec3]) {
+        if matches!(self.index, IndexKind::Grid) {
+            self.lists.update(positions);
+        }
     }
 
     /// Replaces the obstacles seen from the next step on (moving obstacles: pass their current
