@@ -78,7 +78,7 @@ fn run(scenario: &Scenario, index: IndexKind) -> (PlanOutcome, Vec<Vec3>, u64) {
 }
 
 #[test]
-fn index_and_all_pairs_give_the_same_long_run() {
+fn index_and_all_pairs_give_the_same_500_step_run() {
     for (seed, method) in [(1, Method::Escape), (2, Method::Classical)] {
         let scenario = crossing_scene(200, 50, seed, method);
         assert!(scenario.obstacles.iter().any(|o| matches!(o.shape, Shape::Sphere(s) if s.radius > 1000.0)));
@@ -86,11 +86,7 @@ fn index_and_all_pairs_give_the_same_long_run() {
         assert!(scenario.obstacles.iter().any(|o| matches!(o.shape, Shape::Cylinder(_))));
         let (oracle, oracle_pos, oracle_pairs) = run(&scenario, IndexKind::None);
         let (indexed, indexed_pos, indexed_pairs) = run(&scenario, IndexKind::Grid);
-        // The escape crossing runs its 500-step budget; the classical one ends `stalled` (its
-        // unfinished drones make no progress) a little before.
-        let expected = if method.escapes() { "max_steps" } else { "stalled" };
-        assert_eq!(oracle.report.termination, expected);
-        assert!(oracle.report.steps >= 400, "{} steps: too few compared", oracle.report.steps);
+        assert_eq!(oracle.report.steps, 500, "the crossing should not finish: 500 steps are compared");
         assert!(oracle_pairs > 0);
         assert_eq!(indexed_pairs, oracle_pairs, "same interacting pairs, summed over the run");
         for (a, b) in oracle_pos.iter().zip(&indexed_pos) {
