@@ -6,10 +6,11 @@
 //!
 //! Allocations are counted on the test's own thread (`allocation_counter::measure`, a counting
 //! global allocator with a per-thread flag), so tests running beside it do not disturb the
-//! count. Every scene has fewer drones than [`PARALLEL_MIN_DRONES`], so the whole step runs on
-//! the calling thread (the parallel path hands work to rayon's threads, which are not counted
-//! and keep per-task scratch of their own). A `guided` planner is left out: a replan builds a
-//! new route.
+//! count. Most scenes have fewer drones than [`PARALLEL_MIN_DRONES`], so the whole step runs on
+//! the calling thread; the parallel path is counted inside a one-thread rayon pool, whose
+//! thread runs every task (each works in its thread's kept scratch). `Simulation::step` with no
+//! trajectory kept is counted too, its moving-obstacle metrics included. A `guided` planner is
+//! left out: a replan builds a new route.
 //!
 //! The one allocation a step may make is the growth of the escape log
 //! ([`Planner::escape_events`], a record of every escape so far): a step that appends to it may
@@ -89,6 +90,10 @@ struct Measured {
 impl Flight {
     fn new(planner: Planner, starts: Vec<Vec3>) -> Self {
         assert!(starts.len() < PARALLEL_MIN_DRONES, "the step must run on this thread");
+        Self::any(planner, starts)
+    }
+
+    fn any(planner: Planner, starts: Vec<Vec3>) -> Self {
         let n = starts.len();
         Self { planner, x: starts, v: vec![Vec3::ZERO; n], commands: Vec::with_capacity(n), k: 0 }
     }
@@ -205,4 +210,60 @@ fn a_step_among_moving_and_tracked_obstacles_and_strained_drones_allocates_nothi
             }
         }
     }
+}
+
+/// The parallel path, counted: inside a one-thread rayon pool the tasks of a step run on the
+/// pool's thread, which is the one `measure` counts on. A 400-drone block (the bench's synthetic
+/// swarm) flies 20 units as a crowd; after a warm-up every task works in its thread's kept
+/// scratch, so no measured step allocates. Without obstacles: a drone's cached obstacle list
+/// (`NearList`) grows, amortised, whenever the drone meets more obstacles than ever before, on
+/// either path (among 200 spheres, 38 of 200 measured steps grew one; reserving room in every
+/// list makes them all allocation-free, at a memory cost a million drones cannot pay).
+#[cfg(all(feature = "parallel", feature = "scenes"))]
+#[test]
+fn a_parallel_step_allocates_nothing_once_its_threads_scratch_has_grown() {
+    let scenario = swarmfield::bench::SyntheticSwarm::new(400, 0, 20.0).scenario(1000).unwrap();
+    assert!(scenario.drones.len() >= PARALLEL_MIN_DRONES);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    pool.install(|| {
+        let starts = scenario.drones.iter().map(|d| d.start).collect();
+        let mut flight = Flight::any(Planner::new(&scenario), starts);
+        for _ in 0..200 {
+            flight.step();
+        }
+        let m = flight.measure(200);
+        assert!(m.allocating.is_empty(), "steps that allocated (step, count): {m:?}");
+        assert!(m.flown > 5.0, "{m:?}");
+    });
+}
+
+/// `Simulation::step` with no trajectory kept: the planner's step, the integrator and every
+/// metric, the moving obstacles' swept clearances included, in kept memory. `moving.toml` has
+/// two moving obstacles (waypoints and a velocity) among static ones.
+#[cfg(feature = "io")]
+#[test]
+fn a_simulation_step_among_moving_obstacles_allocates_nothing() {
+    use swarmfield::sim::{Record, SimOptions, Simulation};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/moving.toml");
+    let scenario = swarmfield::Scenario::from_path(path).unwrap();
+    assert!(scenario.obstacles.iter().filter(|o| o.motion.is_some()).count() >= 2);
+    let mut sim = Simulation::new(&scenario, SimOptions { record: Record::None, ..SimOptions::default() });
+    for _ in 0..100 {
+        assert!(sim.step().is_none(), "the warm-up must not end the run");
+    }
+    let mut allocating = Vec::new();
+    for k in 0..150 {
+        let before = sim.planner().escape_events().len();
+        let mut ended = None;
+        let count = measure(|| ended = sim.step()).count_total;
+        let logged = sim.planner().escape_events().len() > before;
+        if count > u64::from(logged) {
+            allocating.push((k, count));
+        }
+        if ended.is_some() {
+            break;
+        }
+    }
+    assert!(allocating.is_empty(), "steps that allocated (step, count): {allocating:?}");
+    assert!(sim.steps() > 150, "{} steps: the measured ones must have run", sim.steps());
 }

@@ -111,10 +111,16 @@ impl Motion {
     /// Times strictly inside `(t0, t1)` at which the motion changes velocity, in order.
     #[must_use]
     pub fn breakpoints(&self, t0: Real, t1: Real) -> Vec<Real> {
-        match self {
-            Self::Velocity(_) => Vec::new(),
-            Self::Waypoints(w) => w.iter().map(|p| p.time_s).filter(|&t| t > t0 && t < t1).collect(),
-        }
+        self.breakpoints_between(t0, t1).collect()
+    }
+
+    /// [`Motion::breakpoints`] without collecting them (a step's metrics read them per drone).
+    pub(crate) fn breakpoints_between(&self, t0: Real, t1: Real) -> impl Iterator<Item = Real> + '_ {
+        let waypoints: &[Waypoint] = match self {
+            Self::Velocity(_) => &[],
+            Self::Waypoints(w) => w,
+        };
+        waypoints.iter().map(|p| p.time_s).filter(move |&t| t > t0 && t < t1)
     }
 
     /// The path of the displacement from `t = 0` on: linear pieces, the last one a ray

@@ -135,15 +135,19 @@ impl Obstacle {
     #[must_use]
     pub fn step_clearance(&self, a: Vec3, b: Vec3, t0: Real, t1: Real) -> Real {
         let Some(m) = &self.motion else { return self.shape.segment_distance(a, b) };
-        let mut times = vec![t0];
-        times.extend(m.breakpoints(t0, t1));
-        times.push(t1);
         let span = t1 - t0;
         let at = |t: Real| {
             let s = if span > 0.0 { (t - t0) / span } else { 0.0 };
             a.lerp(b, s) - m.displacement(t)
         };
-        times.windows(2).map(|w| self.shape.segment_distance(at(w[0]), at(w[1]))).fold(Real::INFINITY, Real::min)
+        // The pieces between t0, the breakpoints and t1, in order (nothing is collected: the
+        // metrics call this for every drone near a moving obstacle at every step).
+        let (mut from, mut least) = (t0, Real::INFINITY);
+        for t in m.breakpoints_between(t0, t1).chain(std::iter::once(t1)) {
+            least = least.min(self.shape.segment_distance(at(from), at(t)));
+            from = t;
+        }
+        least
     }
 }
 

@@ -274,10 +274,14 @@ pub(super) struct Scratch {
 
 /// What the planner keeps from step to step only for its allocations: once they have grown to
 /// the swarm's working size, a step on the calling thread allocates nothing.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub(super) struct StepBuffers {
     /// The scratch of the serial path and of the strained rounds.
     scratch: Scratch,
+    /// The parallel path's scratch, one per rayon worker thread (by its index in the pool),
+    /// so a parallel step allocates nothing either once each has grown.
+    #[cfg(feature = "parallel")]
+    workers: Vec<std::sync::Mutex<Scratch>>,
     /// Every drone's filter result, during the strained rounds.
     results: Vec<Filtered>,
     /// The strained rounds' lists.
@@ -303,6 +307,13 @@ pub(super) fn gather_reach(params: &PlannerParams, limits: &DroneLimits) -> Gath
     match params.safety_limits_for(limits) {
         None => GatherReach { obstacles: rho0, drones: rho0 },
         Some(l) => GatherReach { obstacles: rho0.max(l.reach()), drones: rho0.max(2.0 * l.reach()).max(guided) },
+    }
+}
+
+impl Clone for StepBuffers {
+    /// Buffers are only allocations: a clone starts with empty ones of its own.
+    fn clone(&self) -> Self {
+        Self::default()
     }
 }
 
@@ -531,7 +542,7 @@ impl StepContext<'_> {
         if self.params.safety_limits().is_none() || !drones.iter().any(|d| d.filter.result.strained) {
             return Settled::default();
         }
-        let StepBuffers { scratch, results, settle } = buffers;
+        let StepBuffers { scratch, results, settle, .. } = buffers;
         results.clear();
         results.extend(drones.iter().map(|d| d.filter.result));
         let n = drones.len();
@@ -561,12 +572,23 @@ impl StepContext<'_> {
         #[cfg(feature = "parallel")]
         if commands.len() >= PARALLEL_MIN_DRONES {
             use rayon::prelude::*;
-            commands
-                .par_iter_mut()
-                .zip(drones.par_iter_mut())
-                .enumerate()
-                .with_min_len(64)
-                .for_each_init(Scratch::default, work);
+            let threads = rayon::current_num_threads();
+            if buffers.workers.len() < threads {
+                buffers.workers.resize_with(threads, Default::default);
+            }
+            let workers = &buffers.workers;
+            // Each task works in its thread's scratch: a task runs to its end on one thread
+            // (it makes no nested parallel call), so the lock is never contended; a task on a
+            // thread outside the pool, or one that found the lock taken, gets fresh scratch.
+            // What a scratch held before never reaches a result (every pass clears it).
+            let own = || rayon::current_thread_index().and_then(|t| workers.get(t)).and_then(|m| m.try_lock().ok());
+            commands.par_iter_mut().zip(drones.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
+                || (own(), Scratch::default()),
+                |(guard, fresh), item| match guard {
+                    Some(scratch) => work(scratch, item),
+                    None => work(fresh, item),
+                },
+            );
             return;
         }
         let scratch = &mut buffers.scratch;

@@ -37,7 +37,7 @@
 
 use crate::geometry::Aabb;
 use crate::math::{Real, Vec3, closest_approach};
-use crate::obstacle::{Obstacle, StepMotion};
+use crate::obstacle::Obstacle;
 use crate::params::{DroneLimits, PlannerParams};
 #[cfg(feature = "parallel")]
 use crate::planner::PARALLEL_MIN_DRONES;
@@ -573,15 +573,13 @@ impl MetricsAccumulator {
         t1: Real,
         moving: impl Iterator<Item = (usize, &'a Obstacle)> + Clone,
     ) {
-        // Collected once, with where each obstacle is over the step: the iterator may filter
-        // every obstacle of the scene.
-        let moving: Vec<(usize, &Obstacle, StepMotion)> = moving.map(|(j, o)| (j, o, o.over_step(t0, t1))).collect();
-        if moving.is_empty() {
-            return;
-        }
-        for i in 0..new.len() {
-            let r_i = radius_of(self.radii.as_deref(), self.safety_radius, i);
-            for &(j, o, step) in &moving {
+        // Obstacle by obstacle, so the iterator (which may filter every obstacle of the scene)
+        // is walked once and nothing is collected; each drone still meets the obstacles in
+        // their order, so its minimum and contacts are those of a drone-by-drone pass.
+        for (j, o) in moving {
+            let step = o.over_step(t0, t1);
+            for i in 0..new.len() {
+                let r_i = radius_of(self.radii.as_deref(), self.safety_radius, i);
                 let state = &mut self.state[i];
                 let contacts = &mut state.moving_contacts;
                 if step.start.distance(old[i]).distance - r_i > self.obstacle_reach + step.travel {
