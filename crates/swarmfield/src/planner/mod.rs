@@ -666,9 +666,9 @@ impl Planner {
     }
 
     /// Whether each drone is stalled with no escape to free it: under a method without escapes
-    /// (`classical`, `modified`), over the last whole window of `window_steps` steps of `dt`
-    /// outside its goal tolerance, its least goal distance came closer than ever before by
-    /// less than `window_progress` of what the attraction alone would have flown. Always
+    /// (`classical`, `modified`), over the last whole window of [`BLOCKED_WINDOW_S`] outside its
+    /// goal tolerance, its least goal distance came closer than ever before by less than the
+    /// stall detector's `window_progress` of what the attraction alone would have flown. Always
     /// `false` under a method with escapes, where a stall starts an escape instead.
     pub fn stalled(&self) -> impl Iterator<Item = bool> + '_ {
         self.drones.iter().map(|d| d.progress.stalled)
