@@ -121,3 +121,19 @@ fn formation_and_moving_plans_are_reproducible() {
         assert_eq!(a.trajectory, b.trajectory, "{name}");
     }
 }
+
+/// Issue 14's `stalled` stop watches progress only while the goals stand still. Drones whose top
+/// speed is the formation's own trail their moving slots at a steady lag: their goal distance
+/// does not fall while the leader flies, yet they are not stuck. Measuring them then stopped the
+/// run `stalled` mid-route (653 steps, 2 of 6 in their slots); they arrive once the route ends.
+#[test]
+fn a_formation_that_trails_its_moving_slots_is_not_stopped_stalled() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/formation-route.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    // The formation flies at 1 unit/s; so do the drones at most.
+    let text = text.replace("method = \"full\"", "method = \"modified\"\nmax_speed = 1.0");
+    assert!(text.contains("max_speed = 1.0"));
+    let report = plan(&scene(&text)).report;
+    assert_eq!(report.termination, "all_reached", "{} after {} steps", report.termination, report.steps);
+    assert!(report.success && report.drones_reached == 6);
+}

@@ -498,6 +498,10 @@ impl Planner {
         self.filter_stats.resolved += settled.resolved as u64;
         let tolerance = self.params.goal_tolerance;
         let filtering = self.params.safety_limits().is_some();
+        // Progress toward a goal that moves (a moving formation between its leader's departure
+        // and the end of its route) says nothing of whether a drone is stuck: the watch only
+        // runs while the goals stand still.
+        let goals_still = self.schedule.goals_settled() || self.schedule.departed_s().is_none();
         for (i, d) in self.drones.iter_mut().enumerate() {
             if filtering {
                 let (window, progress) = blocked_window(&self.params, &self.roster.limits()[i]);
@@ -511,7 +515,7 @@ impl Planner {
                 let rho_g = positions[i].distance(self.goals[i]);
                 let (window, _) = blocked_window(&self.params, &self.roster.limits()[i]);
                 let fraction = self.params.stall.window_progress;
-                d.progress.observe(rho_g > tolerance, rho_g, d.free_step, steps, window, fraction);
+                d.progress.observe(goals_still && rho_g > tolerance, rho_g, d.free_step, steps, window, fraction);
             }
             self.interactions.obstacles += u64::from(d.sources.obstacles);
             self.interactions.drones += u64::from(d.sources.drones);
@@ -668,8 +672,10 @@ impl Planner {
     /// Whether each drone is stalled with no escape to free it: under a method without escapes
     /// (`classical`, `modified`), over the last whole window of [`BLOCKED_WINDOW_S`] outside its
     /// goal tolerance, its least goal distance came closer than ever before by less than the
-    /// stall detector's `window_progress` of what the attraction alone would have flown. Always
-    /// `false` under a method with escapes, where a stall starts an escape instead.
+    /// stall detector's `window_progress` of what the attraction alone would have flown. The
+    /// windows run only while the goals stand still (not while a moving formation flies its
+    /// route). Always `false` under a method with escapes, where a stall starts an escape
+    /// instead.
     pub fn stalled(&self) -> impl Iterator<Item = bool> + '_ {
         self.drones.iter().map(|d| d.progress.stalled)
     }
