@@ -502,20 +502,23 @@ impl Planner {
         // and the end of its route) says nothing of whether a drone is stuck: the watch only
         // runs while the goals stand still.
         let goals_still = self.schedule.goals_settled() || self.schedule.departed_s().is_none();
+        let watch_progress = !self.params.method.escapes();
         for (i, d) in self.drones.iter_mut().enumerate() {
-            if filtering {
+            // Both watches see the goal distance at the command's positions over the same
+            // window.
+            if filtering || watch_progress {
+                let rho_g = positions[i].distance(self.goals[i]);
                 let (window, progress) = blocked_window(&self.params, &self.roster.limits()[i]);
-                let f = &mut d.filter;
-                f.interventions += u32::from(f.result.changed);
-                self.filter_stats.strained += u64::from(f.result.strained);
-                let rho_g = positions[i].distance(self.goals[i]);
-                f.blocked.observe(f.result.changed && rho_g > tolerance, rho_g, steps, window, progress);
-            }
-            if !self.params.method.escapes() {
-                let rho_g = positions[i].distance(self.goals[i]);
-                let (window, _) = blocked_window(&self.params, &self.roster.limits()[i]);
-                let fraction = self.params.stall.window_progress;
-                d.progress.observe(goals_still && rho_g > tolerance, rho_g, d.free_step, steps, window, fraction);
+                if filtering {
+                    let f = &mut d.filter;
+                    f.interventions += u32::from(f.result.changed);
+                    self.filter_stats.strained += u64::from(f.result.strained);
+                    f.blocked.observe(f.result.changed && rho_g > tolerance, rho_g, steps, window, progress);
+                }
+                if watch_progress {
+                    let fraction = self.params.stall.window_progress;
+                    d.progress.observe(goals_still && rho_g > tolerance, rho_g, d.free_step, steps, window, fraction);
+                }
             }
             self.interactions.obstacles += u64::from(d.sources.obstacles);
             self.interactions.drones += u64::from(d.sources.drones);

@@ -571,7 +571,7 @@ impl MetricsAccumulator {
         new: &[Vec3],
         t0: Real,
         t1: Real,
-        moving: impl Iterator<Item = (usize, &'a Obstacle)> + Clone,
+        moving: impl Iterator<Item = (usize, &'a Obstacle)>,
     ) {
         // Obstacle by obstacle, so the iterator (which may filter every obstacle of the scene)
         // is walked once and nothing is collected; each drone still meets the obstacles in
