@@ -40,6 +40,12 @@ fn binomial(n: usize, k: usize) -> Real {
 /// Nodes one bound may examine (each node is one split interval).
 const NODE_BUDGET: usize = 4096;
 
+/// Relative slack of [`Bezier::max_norm_at_most`]'s early `true`: de Casteljau's points are
+/// convex combinations of their parents', so a sub-interval's control points are no farther
+/// from the origin than its parent's but for rounding, a few ulps per halving; 4,096 halvings
+/// (the node budget) stay below `1e-12`.
+const SPLIT_SLACK: Real = 1e-10;
+
 /// A polynomial curve of degree `degree <= 7` over `s` in `[0, 1]`, by its control points.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bezier {
@@ -294,6 +300,64 @@ impl Bezier {
         self.min_norm_until(cutoff, tol, Real::NEG_INFINITY)
     }
 
+    /// Whether [`Bezier::max_norm_upper`]`(tol) <= limit`, decided without finishing the search
+    /// where the answer is already known: `false` as soon as a point of the curve or a settled
+    /// bound exceeds `limit` (the bound only grows), `true` as soon as every open interval's
+    /// control points are below `limit` by a relative [`SPLIT_SLACK`] (no later bound can exceed
+    /// them by more than the rounding of its splits). The search visits the same intervals in
+    /// the same order as [`Bezier::max_norm_upper`] until it stops, so the answer is the same.
+    ///
+    /// ```
+    /// use swarmfield::timing::bezier::Bezier;
+    /// use swarmfield::math::Vec3;
+    /// let mut b = Bezier::constant(Vec3::ZERO);
+    /// b.degree = 4;
+    /// b.points[2] = Vec3::X * 5.0; // peaks at 1.875
+    /// assert!(b.max_norm_at_most(1.876, 1e-9));
+    /// assert!(!b.max_norm_at_most(1.874, 1e-9));
+    /// ```
+    #[must_use]
+    pub fn max_norm_at_most(&self, limit: Real, tol: Real) -> bool {
+        let sure = |upper: Real| upper * (1.0 + SPLIT_SLACK) <= limit;
+        let mut found = self.points[0].length().max(self.points[self.degree].length());
+        let mut settled: Real = 0.0;
+        if found > limit {
+            return false;
+        }
+        let root = self.max_control_norm();
+        if sure(root) {
+            return true;
+        }
+        let mut stack = vec![(*self, root)];
+        let mut nodes = 0;
+        while let Some((b, upper)) = stack.pop() {
+            // As in `max_norm_upper`: settled within `tol`, or past the node budget.
+            let settle = upper <= found + tol || {
+                nodes += 1;
+                nodes > NODE_BUDGET
+            };
+            if settle {
+                settled = settled.max(upper);
+                if settled > limit {
+                    return false;
+                }
+                if sure(stack.iter().map(|e| e.1).fold(found.max(settled), Real::max)) {
+                    return true;
+                }
+                continue;
+            }
+            let (l, r) = b.split(0.5);
+            found = found.max(l.points[l.degree].length());
+            if found > limit {
+                return false;
+            }
+            let (ul, ur) = (l.max_control_norm(), r.max_control_norm());
+            stack.push((r, ur));
+            stack.push((l, ul));
+        }
+        found.max(settled) <= limit
+    }
+
     /// [`Bezier::min_norm`] that returns as soon as a point closer than `stop_below` is found
     /// (its distance, an upper bound of the minimum): enough to decide whether the curve ever
     /// comes within `stop_below`.
@@ -379,6 +443,26 @@ mod tests {
                 prop_assert!(p.distance(b.points[0].lerp(b.points[b.degree], s)) <= dev + 1e-9);
                 prop_assert!(v.eval(s).length() <= max_speed + 1e-9);
                 prop_assert!(p.length() >= min - 1e-9);
+            }
+        }
+
+        #[test]
+        fn max_norm_at_most_decides_as_the_full_bound_does(
+            c in coeffs_strategy(),
+            duration in 0.1..3.0f64,
+            order in 0usize..4,
+            rel in prop::sample::select(vec![0.0, 1e-13, -1e-13, 1e-10, -1e-10, 1e-9, -1e-9, 1e-7, -1e-7, 1e-4, -1e-4, 0.05, -0.05, 0.5]),
+        ) {
+            let mut b = Bezier::from_power(&c, duration);
+            for _ in 0..order {
+                b = b.derivative(duration);
+            }
+            for tol in [1e-9, 1e-6] {
+                let u = b.max_norm_upper(tol);
+                // Limits around the bound, and around the true maximum just under it.
+                for limit in [u * (1.0 + rel), (u - tol) * (1.0 + rel), u + rel] {
+                    prop_assert_eq!(b.max_norm_at_most(limit, tol), u <= limit, "limit {} bound {}", limit, u);
+                }
             }
         }
 

@@ -54,10 +54,23 @@ pub const MAX_DEPTH: usize = 24;
 /// ```
 #[must_use]
 pub fn within_limits(t: &TimedTrajectory, limits: &PathLimits) -> bool {
-    let ok = |value: Real, limit: Real| value <= limit * (1.0 + LIMIT_TOLERANCE);
-    ok(t.max_derivative(1), limits.max_speed)
-        && ok(t.max_derivative(2), limits.max_accel)
-        && limits.max_jerk.is_none_or(|j| ok(t.max_derivative(3), j))
+    // `t.max_derivative(order) <= bound` for each order, decided piece by piece by
+    // `max_norm_at_most` (the same answer), each piece's curve and derivatives formed once.
+    let bound = |limit: Real| limit * (1.0 + LIMIT_TOLERANCE);
+    let (speed, accel, jerk) = (bound(limits.max_speed), bound(limits.max_accel), limits.max_jerk.map(bound));
+    let at_most = |b: &Bezier, limit: Real| b.max_norm_at_most(limit, LIMIT_TOLERANCE);
+    // A trajectory without pieces has maxima of 0.
+    speed >= 0.0
+        && accel >= 0.0
+        && jerk.is_none_or(|j| j >= 0.0)
+        && t.pieces.iter().all(|p| {
+            let d = p.duration();
+            let v = p.bezier().derivative(d);
+            at_most(&v, speed) && {
+                let a = v.derivative(d);
+                at_most(&a, accel) && jerk.is_none_or(|j| at_most(&a.derivative(d), j))
+            }
+        })
 }
 
 /// Whether the linear motion from `a` at `t_a` to `b` at `t_b`, widened by `margin`, keeps the
@@ -168,6 +181,34 @@ mod tests {
             // Certified clear implies sampled clear; a clear margin of 1 mm is always certified.
             assert!(!certified || sampled >= 0.5 - 1e-12, "r {r}: certified but sampled {sampled}");
             assert!(certified || sampled < 0.5 + 1e-3, "r {r}: not certified with sampled {sampled}");
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn within_limits_decides_as_the_certified_maxima_do(
+            pts in proptest::collection::vec(proptest::array::uniform3(-5.0..5.0f64), 2..6),
+            share in 0.0..1.0f64,
+            which in 0usize..3,
+            rel in proptest::sample::select(vec![0.0, 1e-12, -1e-12, 1e-9, -1e-9, 1e-6, -1e-6, 0.05, -0.05]),
+        ) {
+            let points: Vec<Vec3> = pts.iter().map(|&p| Vec3::from(p)).collect();
+            let jerk = PathLimits { max_jerk: Some(40.0), ..LIMITS };
+            let t = along_path(&points, &vec![None; points.len() - 1], jerk, share);
+            let ok = |value: Real, limit: Real| value <= limit * (1.0 + LIMIT_TOLERANCE);
+            let maxima = [t.max_derivative(1), t.max_derivative(2), t.max_derivative(3)];
+            // One limit set just around its certified maximum, the others as they are.
+            let mut limits = jerk;
+            let at = maxima[which] * (1.0 + rel);
+            match which {
+                0 => limits.max_speed = at,
+                1 => limits.max_accel = at,
+                _ => limits.max_jerk = Some(at),
+            }
+            let expected = ok(maxima[0], limits.max_speed)
+                && ok(maxima[1], limits.max_accel)
+                && limits.max_jerk.is_none_or(|j| ok(maxima[2], j));
+            proptest::prop_assert_eq!(within_limits(&t, &limits), expected);
         }
     }
 
