@@ -2,15 +2,20 @@
 //! moved.
 //!
 //! A rebuild at positions `A` stores for each drone `i` every `k != i` with
-//! `|A_i - A_k| <= r + m` (found through a grid of cell `r + m`, O(N)), sorted by index. While
-//! every drone stays within `m / 2` of its anchor, two drones within `r` of each other were
-//! within `r + m` at the rebuild (triangle inequality), so each list is still a superset of the
-//! drones within `r` and the caller's exact test gives the all-pairs result. The check is one
-//! pass over the displacements; with `m = r / 4` and drones at `v_max` a rebuild happens every
+//! `|A_i - A_k| <= r + m` (found through a grid of cell `r + m`, O(N), or by testing every pair
+//! in a swarm of at most 32), sorted by index. While every drone stays within `m / 2` of its
+//! anchor, two drones within `r` of each other were within `r + m` at the rebuild (triangle
+//! inequality), so each list is still a superset of the drones within `r` and the caller's
+//! exact test gives the all-pairs result. The check is one pass over the displacements; with
+//! `m = r / 4` and drones at `v_max` a rebuild happens every
 //! `m / (2 v_max dt)` steps. Memory: one list of about `K (1 + m / r)^3` indices per drone.
 
 use super::DroneGrid;
 use crate::math::{Real, Vec3};
+
+/// Swarms of at most this many drones build their lists by testing every pair: cheaper than
+/// rebuilding the grid and visiting 27 cells per drone, and the same lists.
+const BRUTE_FORCE_MAX: usize = 32;
 
 /// Cached candidate neighbours of every drone.
 ///
@@ -62,7 +67,10 @@ impl NeighbourLists {
         if self.is_fresh(positions) {
             return false;
         }
-        self.grid.rebuild(positions);
+        let small = positions.len() <= BRUTE_FORCE_MAX;
+        if !small {
+            self.grid.rebuild(positions);
+        }
         self.anchors.clear();
         self.anchors.extend_from_slice(positions);
         self.lists.resize_with(positions.len(), Vec::new);
@@ -73,6 +81,12 @@ impl NeighbourLists {
             let p = positions[i];
             list.clear();
             list.reserve(longest);
+            if small {
+                // Already in index order.
+                let near = |&(k, q): &(usize, &Vec3)| k != i && p.distance_squared(*q) <= reach_sq;
+                list.extend(positions.iter().enumerate().filter(near).map(|(k, _)| k as u32));
+                return;
+            }
             grid.for_each_candidate(p, |k, q| {
                 if k != i && p.distance_squared(q) <= reach_sq {
                     list.push(k as u32);
@@ -133,9 +147,16 @@ mod tests {
 
     #[test]
     fn lists_stay_supersets_while_drones_move() {
+        // Through the grid, and by testing every pair.
+        for (n, side) in [(400, 12.0), (BRUTE_FORCE_MAX, 5.0)] {
+            lists_stay_supersets(n, side);
+        }
+    }
+
+    fn lists_stay_supersets(n: usize, side: Real) {
         let mut rng = DroneRng::new(3, 0);
         let mut points: Vec<Vec3> =
-            (0..400).map(|_| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 12.0).collect();
+            (0..n).map(|_| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * side).collect();
         let (r, m) = (2.0, 0.5);
         let mut lists = NeighbourLists::new(r, m);
         let mut rebuilds = 0;
