@@ -30,18 +30,21 @@ pub const RESERVES: [usize; 4] = [0, 4, 8, 12];
 /// certified clear split at its middle step, round after round, until every piece is (or no span
 /// can be split, or the limits no longer hold); whether it is certified clear. Spans within two
 /// spacings of the start are never split: the drone must rest there until the lag has passed.
+///
+/// `uniform`, when given, is `smoothed_on` at the uniform knots, already computed.
 fn flown_path(
     flight: &Flight,
     m: usize,
     lag: usize,
     limits: &PathLimits,
+    mut uniform: Option<(TimedTrajectory, usize)>,
     uncleared: impl Fn(&TimedTrajectory) -> Option<Vec<usize>>,
 ) -> (TimedTrajectory, bool) {
     let mut knots = uniform_knots(flight, m);
     let earliest = 2 * m as isize;
     let mut last = None;
     for _ in 0..=REFINE_ROUNDS {
-        let (t, first) = smoothed_on(flight, &knots, lag, limits);
+        let (t, first) = uniform.take().unwrap_or_else(|| smoothed_on(flight, &knots, lag, limits));
         if !within_limits(&t, limits) {
             break;
         }
@@ -131,13 +134,15 @@ impl<'a> FlownSet<'a> {
             let budget = MAX_PIECES - 1 - reserve;
             set.spacing = set.flights.iter().zip(limits).map(|(f, l)| coarse_spacing(f, budget, l)).max().unwrap_or(1);
             set.lag = set.spacing;
-            set.latest_end_s = set
+            // Each drone's path at uniform knots: its end time, and its level 0's first round.
+            let mut uniform: Vec<Option<(TimedTrajectory, usize)>> = set
                 .flights
                 .iter()
                 .zip(limits)
-                .map(|(f, l)| smoothed(f, set.spacing, set.lag, l).end_time_s())
-                .fold(later_than_s, Real::max);
-            set.base = (0..set.flights.len()).map(|i| set.first_certified(i)).collect();
+                .map(|(f, l)| Some(smoothed_on(f, &uniform_knots(f, set.spacing), set.lag, l)))
+                .collect();
+            set.latest_end_s = uniform.iter().flatten().map(|(t, _)| t.end_time_s()).fold(later_than_s, Real::max);
+            set.base = uniform.iter_mut().enumerate().map(|(i, u)| set.first_certified(i, u.take())).collect();
             if k + 1 == RESERVES.len() || set.base.iter().all(|b| pieces_needed(&b.path) <= MAX_PIECES) {
                 break;
             }
@@ -155,17 +160,19 @@ impl<'a> FlownSet<'a> {
         uncleared_pieces(t, self.obstacles, self.radii[i], Clock::Timed, self.latest_end_s)
     }
 
-    /// Drone `i`'s flown path at spacing `m`, and whether it is certified clear.
-    fn path(&self, i: usize, m: usize) -> (TimedTrajectory, bool) {
-        flown_path(&self.flights[i], m, self.lag, &self.limits[i], |t| self.uncleared(i, t))
+    /// Drone `i`'s flown path at spacing `m`, and whether it is certified clear (`uniform` as
+    /// in [`flown_path`]).
+    fn path(&self, i: usize, m: usize, uniform: Option<(TimedTrajectory, usize)>) -> (TimedTrajectory, bool) {
+        flown_path(&self.flights[i], m, self.lag, &self.limits[i], uniform, |t| self.uncleared(i, t))
     }
 
-    /// The coarsest level of drone `i` that is certified clear (the finest when none is).
-    fn first_certified(&self, i: usize) -> Base {
+    /// The coarsest level of drone `i` that is certified clear (the finest when none is);
+    /// `uniform` is its smoothed path at the spacing of level 0, when computed.
+    fn first_certified(&self, i: usize, mut uniform: Option<(TimedTrajectory, usize)>) -> Base {
         let mut level = 0;
         let mut last = None;
         while let Some(m) = self.spacing_at(level) {
-            let (path, certified) = self.path(i, m);
+            let (path, certified) = self.path(i, m, uniform.take());
             if certified {
                 return Base { level, path, certified };
             }
@@ -205,7 +212,7 @@ impl<'a> FlownSet<'a> {
                 if level == 0 {
                     return Some(base.path.clone());
                 }
-                let (t, clear) = self.path(i, self.spacing_at(base.level + level)?);
+                let (t, clear) = self.path(i, self.spacing_at(base.level + level)?, None);
                 (clear && (!within_budget || pieces_needed(&t) <= MAX_PIECES)).then_some(t)
             },
             |i, k| recorded_separation(&self.recorded[i], &self.recorded[k]),
@@ -262,7 +269,7 @@ mod tests {
         let uncleared = |t: &TimedTrajectory| uncleared_pieces(t, &obstacles, 0.5, Clock::Timed, 100.0);
         let coarse = smoothed(&flight, 40, 40, &LIMITS);
         assert!(!clear_of_obstacles(&coarse, &obstacles, 0.5, Clock::Timed, 100.0), "the coarse spline cuts the ball");
-        let (refined, certified) = flown_path(&flight, 40, 40, &LIMITS, uncleared);
+        let (refined, certified) = flown_path(&flight, 40, 40, &LIMITS, None, uncleared);
         assert!(certified && clear_of_obstacles(&refined, &obstacles, 0.5, Clock::Timed, 100.0));
         assert!(within_limits(&refined, &LIMITS));
         let fine = smoothed(&flight, 1, 40, &LIMITS);
