@@ -148,6 +148,8 @@ pub struct MetricsAccumulator {
     lists: NeighbourLists,
     /// The obstacle hierarchy the drones' cached lists were built with.
     obstacle_index: IndexedObstacles,
+    /// Each drone's step length in the step being observed (kept for its allocation).
+    step_lengths: Vec<Real>,
 }
 
 /// Which obstacle hierarchy the metrics query.
@@ -204,6 +206,8 @@ struct StepInputs<'a> {
     pair_reach: Real,
     /// The swarm's minimum separation before this step.
     min_separation: Option<Real>,
+    /// `|new[i] - old[i]|` of every drone.
+    step_lengths: &'a [Real],
 }
 
 /// Drone `i`'s safety radius: its own, or the common one.
@@ -232,7 +236,7 @@ impl StepInputs<'_> {
     fn observe_drone(&self, i: usize, state: &mut DroneState) -> Tally {
         let (old, new) = (self.old, self.new);
         let step = new[i] - old[i];
-        let len = step.length();
+        let len = self.step_lengths[i];
         let slot = &mut state.metrics;
         slot.path_length += len;
         let outside_goal = new[i].distance(self.goals[i]) > self.goal_tolerance;
@@ -267,7 +271,7 @@ impl StepInputs<'_> {
             slot.min_clearance = Some(slot.min_clearance.map_or(clearance, |m| m.min(clearance)));
             tally.collisions += usize::from(set_contact(&mut state.obstacle_contacts, j, clearance < 0.0));
         };
-        let start_clearance = |j: usize| self.obstacles[j].shape.distance(old[i]).distance - r_i;
+        let start_clearance = |j: usize| self.obstacles[j].shape.signed_distance(old[i]) - r_i;
         match self.index {
             None => {
                 for j in 0..self.obstacles.len() {
@@ -299,10 +303,13 @@ impl StepInputs<'_> {
         let scale = early_out_scale(old[i], new[i], self.pair_reach);
         let mut observe_pair = |k: usize, start: Real| {
             let contact = r_i + radius_of(self.radii, self.safety_radius, k);
+            let floor = min_total(self.min_separation, tally.min_separation).map(|m| m.max(contact));
+            // `|d1 - d0| <= |step_i| + |step_k|`: a weaker bound first, from the step lengths.
+            if floor.is_some_and(|f| start - (len + self.step_lengths[k]) - scale > f) {
+                return;
+            }
             let (d0, d1) = (old[k] - old[i], new[k] - new[i]);
-            if let Some(m) = min_total(self.min_separation, tally.min_separation)
-                && start - (d1 - d0).length() - scale > m.max(contact)
-            {
+            if floor.is_some_and(|f| start - (d1 - d0).length() - scale > f) {
                 return;
             }
             let sep = closest_approach(d0, d1);
@@ -385,6 +392,7 @@ impl MetricsAccumulator {
             index: IndexKind::default(),
             lists: NeighbourLists::new(pair_reach, NEAR_LIST_MARGIN * pair_reach),
             obstacle_index: IndexedObstacles::Unbuilt,
+            step_lengths: Vec::new(),
         }
     }
 
@@ -543,6 +551,8 @@ impl MetricsAccumulator {
             }
             IndexKind::None => None,
         };
+        self.step_lengths.clear();
+        self.step_lengths.extend(old.iter().zip(new).map(|(a, b)| (*b - *a).length()));
         let inputs = StepInputs {
             steps_done,
             old,
@@ -556,6 +566,7 @@ impl MetricsAccumulator {
             obstacle_reach: self.obstacle_reach,
             pair_reach: self.pair_reach,
             min_separation: self.min_separation,
+            step_lengths: &self.step_lengths,
         };
         let tally = inputs.observe_all(&mut self.state);
         self.collisions += tally.collisions;
