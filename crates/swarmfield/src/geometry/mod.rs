@@ -78,6 +78,24 @@ impl Shape {
         }
     }
 
+    /// The signed distance of [`Shape::distance`] alone, bit for bit, without forming the
+    /// normal (for a sphere that saves a division; the others take the full value).
+    ///
+    /// ```
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// let s = Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 });
+    /// let p = Vec3::new(3.0, 0.4, -0.2);
+    /// assert_eq!(s.signed_distance(p), s.distance(p).distance);
+    /// ```
+    #[must_use]
+    pub fn signed_distance(&self, p: Vec3) -> Real {
+        match self {
+            Self::Sphere(s) => (p - s.center).length() - s.radius,
+            _ => self.distance(p).distance,
+        }
+    }
+
     /// Exact minimum signed distance from the segment `a`-`b` to the surface.
     ///
     /// ```

@@ -85,6 +85,7 @@ proptest! {
         let extent = shape.aabb().max - shape.aabb().min;
         let step = extent.max_element() / 60.0 * 2.0;
         prop_assert!(d.distance.is_finite() && d.normal.is_finite());
+        prop_assert_eq!(shape.signed_distance(p).to_bits(), d.distance.to_bits());
         prop_assert!((d.normal.length() - 1.0).abs() < 1e-9);
         prop_assert!((d.distance.abs() - brute).abs() <= step, "d {} brute {}", d.distance, brute);
         // The foot point p - d n lies on the surface.
