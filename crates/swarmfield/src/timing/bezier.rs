@@ -42,8 +42,8 @@ const NODE_BUDGET: usize = 4096;
 
 /// Relative slack of [`Bezier::max_norm_at_most`]'s early `true`: de Casteljau's points are
 /// convex combinations of their parents', so a sub-interval's control points are no farther
-/// from the origin than its parent's but for rounding, a few ulps per halving; 4,096 halvings
-/// (the node budget) stay below `1e-12`.
+/// from the origin than its parent's but for rounding, a few ulps per halving; even 4,096 nested
+/// halvings (the node budget) add up to about `1e-12`, a hundredth of the slack.
 const SPLIT_SLACK: Real = 1e-10;
 
 /// A polynomial curve of degree `degree <= 7` over `s` in `[0, 1]`, by its control points.
