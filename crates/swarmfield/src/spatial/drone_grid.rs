@@ -146,6 +146,59 @@ impl DroneGrid {
         }
     }
 
+    /// Like [`DroneGrid::for_each_candidate`] for a query of `radius` (at most the grid's):
+    /// every point within `radius` of `p`, and some farther, but the cells around `p`'s whose
+    /// box lies beyond `radius` (by a margin far above rounding) are skipped, about a quarter
+    /// of the 27 for a point anywhere in its cell. The order is unspecified.
+    ///
+    /// ```
+    /// use swarmfield::spatial::DroneGrid;
+    /// use swarmfield::math::Vec3;
+    /// let points = [Vec3::ZERO, Vec3::new(0.9, 0.0, 0.0), Vec3::new(1.9, 1.9, 1.9)];
+    /// let mut grid = DroneGrid::new(1.0);
+    /// grid.rebuild(&points);
+    /// let mut near = Vec::new();
+    /// // From (0.95, 0.95, 0.95), the far corner cell holding point 2 is out of reach.
+    /// grid.for_each_candidate_within(Vec3::splat(0.95), 0.2, |k, _| near.push(k));
+    /// assert!(!near.contains(&2));
+    /// ```
+    pub fn for_each_candidate_within(&self, p: Vec3, radius: Real, mut f: impl FnMut(usize, Vec3)) {
+        if self.entries.is_empty() {
+            return;
+        }
+        let cell = self.cell_of(p);
+        let h = 1.0 / self.inv_cell;
+        // Per axis, the distance from `p` to the cells below and above its own (its cell's faces).
+        let gap = |axis: usize, c: i64| {
+            let lo = c as Real * h;
+            [(p[axis] - lo).max(0.0), 0.0, (lo + h - p[axis]).max(0.0)]
+        };
+        let gaps = [gap(0, cell[0]), gap(1, cell[1]), gap(2, cell[2])];
+        let reach = radius + CELL_SLACK * (1.0 + radius + p.abs().max_element());
+        let reach_sq = reach * reach;
+        for dz in -1..=1_i64 {
+            let gz = gaps[2][(dz + 1) as usize];
+            for dy in -1..=1_i64 {
+                let gy = gaps[1][(dy + 1) as usize];
+                for dx in -1..=1_i64 {
+                    let gx = gaps[0][(dx + 1) as usize];
+                    if gx * gx + gy * gy + gz * gz > reach_sq {
+                        continue;
+                    }
+                    let key =
+                        Self::key_of([cell[0].wrapping_add(dx), cell[1].wrapping_add(dy), cell[2].wrapping_add(dz)]);
+                    let b = self.bucket_of(key);
+                    let (lo, hi) = (self.starts[b] as usize, self.starts[b + 1] as usize);
+                    for e in &self.entries[lo..hi] {
+                        if e.key == key {
+                            f(e.index as usize, e.point);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// Bytes held by the grid's buffers.
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
@@ -184,6 +237,48 @@ mod tests {
                 prop_assert_eq!(within, brute(&points, p, r));
             }
         }
+    }
+
+    proptest! {
+        #[test]
+        fn the_pruned_query_finds_every_point_within_its_radius(
+            raw in proptest::collection::vec((-20.0..20.0f64, -20.0..20.0f64, -5.0..5.0f64), 0..300),
+            r in 0.1..6.0f64,
+            share in 0.2..1.0f64,
+        ) {
+            let points: Vec<Vec3> = raw.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect();
+            let mut grid = DroneGrid::new(r);
+            grid.rebuild(&points);
+            let radius = r * share;
+            for &p in &points {
+                let (mut all, mut pruned) = (Vec::new(), Vec::new());
+                grid.for_each_candidate(p, |k, _| all.push(k));
+                grid.for_each_candidate_within(p, radius, |k, _| pruned.push(k));
+                // A subset of the 27 cells' candidates, in their order, holding every point
+                // within the radius.
+                let mut rest = all.iter();
+                prop_assert!(pruned.iter().all(|k| rest.any(|a| a == k)), "not a subsequence");
+                pruned.sort_unstable();
+                let within: Vec<usize> = pruned.into_iter().filter(|&k| points[k].distance(p) <= radius).collect();
+                prop_assert_eq!(within, brute(&points, p, radius));
+            }
+        }
+    }
+
+    #[test]
+    fn the_pruned_query_skips_far_cells() {
+        // A point at a cell's centre reaches none of the 20 edge and corner cells within half
+        // a cell.
+        let points: Vec<Vec3> = (-1..=1)
+            .flat_map(|x| {
+                (-1..=1).flat_map(move |y| (-1..=1).map(move |z| Vec3::new(x as f64, y as f64, z as f64) + 0.5))
+            })
+            .collect();
+        let mut grid = DroneGrid::new(1.0);
+        grid.rebuild(&points);
+        let mut found = Vec::new();
+        grid.for_each_candidate_within(Vec3::splat(0.5), 0.5, |k, _| found.push(k));
+        assert_eq!(found.len(), 7, "own cell and its 6 face neighbours: {found:?}");
     }
 
     #[test]

@@ -74,7 +74,8 @@ impl NeighbourLists {
         self.anchors.clear();
         self.anchors.extend_from_slice(positions);
         self.lists.resize_with(positions.len(), Vec::new);
-        let reach_sq = (self.radius + self.margin) * (self.radius + self.margin);
+        let reach = self.radius + self.margin;
+        let reach_sq = reach * reach;
         let serial = positions.len() < crate::planner::PARALLEL_MIN_DRONES;
         let (grid, longest) = (&self.grid, if serial { self.longest } else { 0 });
         let fill = |(i, list): (usize, &mut Vec<u32>)| {
@@ -87,7 +88,7 @@ impl NeighbourLists {
                 list.extend(positions.iter().enumerate().filter(near).map(|(k, _)| k as u32));
                 return;
             }
-            grid.for_each_candidate(p, |k, q| {
+            grid.for_each_candidate_within(p, reach, |k, q| {
                 if k != i && p.distance_squared(q) <= reach_sq {
                     list.push(k as u32);
                 }
