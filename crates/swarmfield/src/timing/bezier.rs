@@ -303,7 +303,7 @@ impl Bezier {
     /// Whether [`Bezier::max_norm_upper`]`(tol) <= limit`, decided without finishing the search
     /// where the answer is already known: `false` as soon as a point of the curve or a settled
     /// bound exceeds `limit` (the bound only grows), `true` as soon as every open interval's
-    /// control points are below `limit` by a relative [`SPLIT_SLACK`] (no later bound can exceed
+    /// control points are below `limit` by a relative `1e-10` (no later bound can exceed
     /// them by more than the rounding of its splits). The search visits the same intervals in
     /// the same order as [`Bezier::max_norm_upper`] until it stops, so the answer is the same.
     ///
