@@ -154,13 +154,15 @@ impl DroneGrid {
     /// ```
     /// use swarmfield::spatial::DroneGrid;
     /// use swarmfield::math::Vec3;
-    /// let points = [Vec3::ZERO, Vec3::new(0.9, 0.0, 0.0), Vec3::new(1.9, 1.9, 1.9)];
+    /// let points = [Vec3::new(0.9, 0.5, 0.5), Vec3::new(1.1, 0.5, 0.5), Vec3::new(1.1, 1.1, 1.1)];
     /// let mut grid = DroneGrid::new(1.0);
     /// grid.rebuild(&points);
     /// let mut near = Vec::new();
-    /// // From (0.95, 0.95, 0.95), the far corner cell holding point 2 is out of reach.
-    /// grid.for_each_candidate_within(Vec3::splat(0.95), 0.2, |k, _| near.push(k));
-    /// assert!(!near.contains(&2));
+    /// // From (0.95, 0.5, 0.5) with radius 0.2: the cell across the near face (holding point 1)
+    /// // is visited, the corner cell holding point 2 (its box 0.7 away) is not.
+    /// grid.for_each_candidate_within(Vec3::new(0.95, 0.5, 0.5), 0.2, |k, _| near.push(k));
+    /// near.sort_unstable();
+    /// assert_eq!(near, vec![0, 1]);
     /// ```
     pub fn for_each_candidate_within(&self, p: Vec3, radius: Real, mut f: impl FnMut(usize, Vec3)) {
         if self.entries.is_empty() {
