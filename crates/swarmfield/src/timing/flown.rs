@@ -135,14 +135,14 @@ impl<'a> FlownSet<'a> {
             set.spacing = set.flights.iter().zip(limits).map(|(f, l)| coarse_spacing(f, budget, l)).max().unwrap_or(1);
             set.lag = set.spacing;
             // Each drone's path at uniform knots: its end time, and its level 0's first round.
-            let mut uniform: Vec<Option<(TimedTrajectory, usize)>> = set
+            let uniform: Vec<(TimedTrajectory, usize)> = set
                 .flights
                 .iter()
                 .zip(limits)
-                .map(|(f, l)| Some(smoothed_on(f, &uniform_knots(f, set.spacing), set.lag, l)))
+                .map(|(f, l)| smoothed_on(f, &uniform_knots(f, set.spacing), set.lag, l))
                 .collect();
-            set.latest_end_s = uniform.iter().flatten().map(|(t, _)| t.end_time_s()).fold(later_than_s, Real::max);
-            set.base = uniform.iter_mut().enumerate().map(|(i, u)| set.first_certified(i, u.take())).collect();
+            set.latest_end_s = uniform.iter().map(|(t, _)| t.end_time_s()).fold(later_than_s, Real::max);
+            set.base = uniform.into_iter().enumerate().map(|(i, u)| set.first_certified(i, Some(u))).collect();
             if k + 1 == RESERVES.len() || set.base.iter().all(|b| pieces_needed(&b.path) <= MAX_PIECES) {
                 break;
             }
