@@ -17,6 +17,8 @@ pub const SIM_MAX_DRONES: usize = 12;
 pub const SIM_MAX_OBSTACLES: usize = 48;
 /// See [`SIM_MAX_DRONES`].
 pub const SIM_MAX_STEPS: usize = 200;
+/// See [`SIM_MAX_DRONES`]: the `guided` method's grid (`planner.guide_max_cells`).
+pub const SIM_MAX_GUIDE_CELLS: usize = 200_000;
 
 /// Parses and validates `text` in both formats. Panics (a fuzzer finding) when the parser
 /// panics, when an error has an empty message or a location outside the text, or when a
@@ -76,6 +78,7 @@ pub fn shrink(mut s: Scenario) -> Scenario {
     }
     s.obstacles.truncate(SIM_MAX_OBSTACLES);
     s.params.max_steps = s.params.max_steps.min(SIM_MAX_STEPS);
+    s.params.guide.max_cells = s.params.guide.max_cells.min(SIM_MAX_GUIDE_CELLS);
     s
 }
 

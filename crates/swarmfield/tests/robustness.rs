@@ -434,3 +434,19 @@ fn too_many_obstacles_are_refused_with_the_limit_before_decoding() {
     assert_eq!(problems[0].path, "obstacles");
     assert!(problems[0].rule.contains(&format!("at most {}", n - 1)), "{problems:?}");
 }
+
+/// Fuzzer finding (CI, stop 19): a start 65,000 km from its goal along one axis made the
+/// `guided` method's grid about six times its cell budget (the edge was sized for a box that
+/// shrinks on all three axes), and one input ran past libFuzzer's 10 s. The input is a seed now.
+#[test]
+fn regression_a_far_start_keeps_the_guide_grid_within_its_budget() {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fuzz/seeds/regression-long-box.toml"))
+            .unwrap();
+    let s = Scenario::from_str_as(&text, Format::Toml, "long-box.toml").unwrap();
+    let points: Vec<Vec3> = s.drones.iter().flat_map(|d| [d.start, d.goal]).collect();
+    let shapes: Vec<Shape> = s.obstacles_and_surfaces().iter().map(|o| o.shape).collect();
+    let guide = swarmfield::guide::Guide::new(&shapes, &points, &s.params);
+    assert!(guide.grid().len() <= s.params.guide.max_cells, "{} cells", guide.grid().len());
+    let _ = checks::check_simulation(&checks::shrink(s));
+}

@@ -32,8 +32,10 @@
 //! unbounded: this margin leaves a free layer of cells around everything, so a path that would
 //! leave the box can follow that layer instead, and the proof above holds for the whole space).
 //! A side is clipped at an axis-aligned world surface (floor, ceiling, geofence wall): beyond it
-//! everything is solid. The cell edge is `h = max(cell, (V / max_cells)^(1/3))` for the box's
-//! volume `V`: the finest the cell budget allows.
+//! everything is solid. The cell edge `h` is the finest at least `cell` whose box holds at most
+//! `max_cells` cells: about `(V / max_cells)^(1/3)` for a box of volume `V` when the box is
+//! wide on every axis, and found by bisection otherwise (a box long on one axis and a few cells
+//! across, where the margin keeps the thin axes from shrinking).
 
 use crate::geometry::{Aabb, Shape};
 use crate::math::{Real, Vec3};
@@ -494,21 +496,60 @@ fn search_box(obstacles: &[Shape], points: &[Vec3], config: GridConfig) -> (Vec3
         }
         (min, max)
     };
-    let mut h = config.cell.max(Real::MIN_POSITIVE);
-    // The margin grows with the cell: a few rounds settle the edge within the budget.
-    for _ in 0..4 {
+    let count = |h: Real| {
         let (min, max) = side(h);
         let cells = ((max - min) / h).ceil().max(Vec3::ONE);
-        let count = cells.x * cells.y * cells.z;
-        let budget = config.max_cells.max(1) as Real;
-        if count <= budget {
+        cells.x * cells.y * cells.z
+    };
+    let budget = config.max_cells.max(1) as Real;
+    let mut h = config.cell.max(Real::MIN_POSITIVE);
+    // The margin grows with the cell: a few rounds settle the edge within the budget when the
+    // box is not much longer along one axis than across.
+    for _ in 0..4 {
+        let n = count(h);
+        if n <= budget {
             break;
         }
-        h *= (count / budget).cbrt() * (1.0 + 1e-6);
+        h *= (n / budget).cbrt() * (1.0 + 1e-6);
+    }
+    if h.is_finite() && count(h) > budget {
+        h = finest_within_budget(h, budget, count);
     }
     let (min, max) = side(h);
-    // The last round may leave the count a little above the budget; the edge is kept finite.
+    // Only a budget below the fewest cells any edge gives (five a side on an open axis) is left
+    // exceeded; the edge is kept finite.
     (min, max, if h.is_finite() { h } else { 1.0 })
+}
+
+/// The finest cell edge at least `h` whose box has at most `budget` cells, to a relative 1e-6, for
+/// a `count` that does not grow with the edge (each axis holds `ceil(extent(h) / h)` cells, whose
+/// extent grows by at most `4h`).
+///
+/// The cube-root rounds above assume all three axes shrink as the edge grows. A box far longer on
+/// one axis than across (a goal kilometres away along a line) has only that axis to shrink: each
+/// round then leaves it over budget, and the grid too large to build in time. Here the edge is
+/// doubled until the budget holds and then bisected, so the result is the budget's finest edge
+/// whatever the box's shape; it is `h`'s last doubling where no edge meets the budget.
+fn finest_within_budget(h: Real, budget: Real, count: impl Fn(Real) -> Real) -> Real {
+    let (mut lo, mut hi) = (h, h);
+    for _ in 0..2_100 {
+        if count(hi) <= budget || !(2.0 * hi).is_finite() {
+            break;
+        }
+        (lo, hi) = (hi, 2.0 * hi);
+    }
+    if count(hi) > budget {
+        return hi;
+    }
+    while hi - lo > 1e-6 * hi {
+        let mid = 0.5 * (lo + hi);
+        if count(mid) <= budget {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
 }
 
 #[cfg(test)]
@@ -558,6 +599,21 @@ mod tests {
         assert!(b.min.x < -0.7 && b.max.x > 100.7, "a free margin on open sides: {b:?}");
         // The lowest layer lies within the safety radius of the floor: never buffered.
         assert!(grid.occupancy(grid.cell_of(Vec3::new(50.0, 25.0, 0.01))) < Occupancy::Buffered);
+    }
+
+    #[test]
+    fn a_box_long_on_one_axis_respects_the_budget_at_its_finest_edge() {
+        // A goal 65,000 km away along y, nothing across: only one axis shrinks as the edge grows,
+        // which the cube-root rounds alone left at several times the budget (a fuzzer's timeout).
+        let budget = 200_000;
+        let config = GridConfig { max_cells: budget, ..config() };
+        for far in [6.5e7, 1e4, 3e12] {
+            let points = [Vec3::new(-4.0, -far, 5.0), Vec3::new(4.0, 6.9, 5.0)];
+            let grid = OccupancyGrid::new(&[], &points, config);
+            assert!(grid.len() <= budget, "{} cells for {far}", grid.len());
+            // The finest such edge: a coarser one would give visibly fewer cells.
+            assert!(grid.len() as Real > 0.9 * budget as Real, "{far}: {} cells", grid.len());
+        }
     }
 
     #[test]
