@@ -14,7 +14,13 @@
 //!
 //! When the half-spaces and the ball have no common point, [`least_violating`] finds the
 //! smallest uniform relaxation `delta >= 0` that makes them feasible (every `b_i` lowered by
-//! `delta`) by bisection on `delta`, and the point closest to the target there.
+//! `delta`), and the point closest to the target there. `delta` is the optimum of a linear
+//! program in `(w, delta)`, solved exactly by the same incremental scheme one dimension up:
+//! when soft plane `i` is violated by more than the relaxation so far, the new optimum
+//! maximises `n_i . w` over the ball, the hard planes and the planes where every earlier soft
+//! plane is violated no more than `i` (RVO2-3D's `linearProgram4` construction). Where rounding
+//! leaves the closest point infeasible at that `delta`, it is retried `2^-32` of the range higher
+//! (the resolution of a bisection), and only then bisected.
 //!
 //! Every comparison takes a tolerance relative to the problem's scale (`R`, `|t|` and the
 //! offsets), so a solution is feasible to about `1e-12` of that scale.
@@ -31,6 +37,9 @@ pub struct HalfSpace {
 }
 
 impl HalfSpace {
+    /// A placeholder for working space (the whole space: `0 . w >= 0`).
+    const NONE: Self = Self { normal: Vec3::ZERO, offset: 0.0 };
+
     /// How far `w` lies outside the half-space (`<= 0` inside).
     ///
     /// ```
@@ -109,11 +118,12 @@ pub fn least_violating(planes: &[HalfSpace], radius: Real, target: Vec3) -> (Vec
 /// ```
 #[must_use]
 pub fn least_violating_after(planes: &[HalfSpace], hard: usize, radius: Real, target: Vec3) -> Option<(Vec3, Real)> {
-    relax(planes, hard, radius, target, BISECTION_STEPS)
+    relax(planes, hard, radius, target, BISECTION_STEPS, &mut vec![HalfSpace::NONE; planes.len()])
 }
 
-/// [`least_violating_after`] for guidance: the relaxation is found to `2^-32` of its range
-/// (about `1e-9` of the speeds at stake) rather than to rounding, in half the solves.
+/// [`least_violating_after`] for guidance: where the exact relaxation is rounded out of reach and
+/// the bisection takes over, it stops at `2^-32` of its range (about `1e-9` of the speeds at
+/// stake) rather than at rounding, in half the solves.
 ///
 /// ```
 /// use swarmfield::safety::{HalfSpace, least_violating_soft};
@@ -124,19 +134,224 @@ pub fn least_violating_after(planes: &[HalfSpace], hard: usize, radius: Real, ta
 /// ```
 #[must_use]
 pub fn least_violating_soft(planes: &[HalfSpace], hard: usize, radius: Real, target: Vec3) -> Option<(Vec3, Real)> {
-    relax(planes, hard, radius, target, SOFT_BISECTION_STEPS)
+    relax(planes, hard, radius, target, SOFT_BISECTION_STEPS, &mut vec![HalfSpace::NONE; planes.len()])
 }
 
-/// The bisection of [`least_violating_after`] in at most `steps` steps.
-fn relax(planes: &[HalfSpace], hard: usize, radius: Real, target: Vec3, steps: usize) -> Option<(Vec3, Real)> {
+/// [`least_violating_soft`] of the half-spaces in `buf`, with the spare capacity of `buf` as its
+/// working space, so that a buffer kept across calls allocates only when it grows; `buf` holds
+/// the same half-spaces afterwards.
+pub(crate) fn least_violating_soft_in(
+    buf: &mut Vec<HalfSpace>,
+    hard: usize,
+    radius: Real,
+    target: Vec3,
+) -> Option<(Vec3, Real)> {
+    let m = buf.len();
+    buf.resize(2 * m, HalfSpace::NONE);
+    let (planes, spare) = buf.split_at_mut(m);
+    let found = relax(planes, hard, radius, target, SOFT_BISECTION_STEPS, spare);
+    buf.truncate(m);
+    found
+}
+
+/// [`least_violating_after`]: the least relaxation exactly ([`least_relaxation`]) and the
+/// closest point under it, or, where rounding leaves that point infeasible, the bisection of at
+/// most `steps` steps.
+/// `spare` holds at least `planes.len()` half-spaces of working space.
+fn relax(
+    planes: &[HalfSpace],
+    hard: usize,
+    radius: Real,
+    target: Vec3,
+    steps: usize,
+    spare: &mut [HalfSpace],
+) -> Option<(Vec3, Real)> {
     let tol = tolerance(planes, radius, target);
     if let Ok(w) = solve(planes, Slack::NONE, radius, target, tol) {
         return Some((w, 0.0));
     }
     let hard = hard.min(planes.len());
-    let mut best = solve(&planes[..hard], Slack::NONE, radius, target, tol).ok()?;
+    let best = solve(&planes[..hard], Slack::NONE, radius, target, tol).ok()?;
+    let exact = least_relaxation(planes, hard, radius, best, tol, spare);
+    // Rounding (in the planes between nearly parallel ones) may leave the exact value a little
+    // below what the solver accepts: then it is taken up by the bisection's resolution.
+    let resolution = range(planes, hard, radius) * 0.5_f64.powi(32);
+    for delta in [exact, exact + resolution] {
+        if delta.is_finite()
+            && let Ok(w) = solve(planes, Slack { from: hard, amount: delta }, radius, target, tol)
+        {
+            return Some((w, delta));
+        }
+    }
+    bisect(planes, hard, radius, target, tol, best, steps)
+}
+
+/// A relaxation of the soft half-spaces under which the whole ball meets them: every soft offset
+/// lowered to at most `-radius`.
+fn range(planes: &[HalfSpace], hard: usize, radius: Real) -> Real {
+    planes[hard..].iter().map(|p| p.offset + radius).fold(0.0, Real::max)
+}
+
+/// The least uniform relaxation of the soft half-spaces (from index `hard` on) under which they,
+/// the hard ones and the ball have a common point, found exactly: the smallest `delta` of the
+/// linear program in `(w, delta)`
+///
+/// ```text
+/// minimise delta   subject to   |w| <= R,   n_j . w >= b_j (hard j),   n_i . w + delta >= b_i (soft i)
+/// ```
+///
+/// incrementally, from `start` (a point of the ball and the hard half-spaces). After soft plane
+/// `i`, `w` minimises the largest violation `delta` of the soft planes up to `i`. When plane `i`
+/// is violated by more, the new optimum violates it most (a convexity argument: on the segment
+/// to any better point, `i`'s violation falls to the others' level), so it maximises `n_i . w`
+/// over the ball, the hard planes and the planes `(n_j - n_i) . w >= b_j - b_i` on which `j`'s
+/// violation is at most `i`'s: a problem in three variables with a linear objective
+/// ([`furthest_along`]). This is RVO2-3D's `linearProgram4` construction, with hard planes kept.
+/// Expected `O(m)` three-variable solves of the `m` planes, against one full solve per step of
+/// a bisection.
+///
+/// Where rounding makes a three-variable problem infeasible the last point is kept, so the value
+/// is never below the least relaxation by more than rounding; the caller checks it by a solve.
+///
+/// `projected` holds at least `planes.len()` half-spaces of working space.
+fn least_relaxation(
+    planes: &[HalfSpace],
+    hard: usize,
+    radius: Real,
+    start: Vec3,
+    tol: Real,
+    projected: &mut [HalfSpace],
+) -> Real {
+    let mut w = start;
+    let mut delta: Real = 0.0;
+    projected[..hard].copy_from_slice(&planes[..hard]);
+    for i in hard..planes.len() {
+        let plane = planes[i];
+        if plane.violation(w) <= delta + tol {
+            continue;
+        }
+        let mut count = hard;
+        for other in &planes[hard..i] {
+            let between = other.normal - plane.normal;
+            let len = between.length();
+            if len * len <= PARALLEL_SIN_SQ {
+                // The same normal: `i`'s violation exceeds `j`'s everywhere (it does at `w`).
+                continue;
+            }
+            projected[count] = HalfSpace { normal: between / len, offset: (other.offset - plane.offset) / len };
+            count += 1;
+        }
+        if let Some(better) = furthest_along(&projected[..count], radius, plane.normal, tol) {
+            w = better;
+        }
+        delta = delta.max(plane.violation(w));
+    }
+    delta
+}
+
+/// The point of the ball `|w| <= radius` and every half-space furthest along the unit `dir`
+/// (largest `dir . w`), or `None` when they have no common point: [`solve`] with a linear
+/// objective, level by level in the same way.
+fn furthest_along(planes: &[HalfSpace], radius: Real, dir: Vec3, tol: Real) -> Option<Vec3> {
+    let mut w = dir * radius;
+    for (i, plane) in planes.iter().enumerate() {
+        if plane.violation(w) > tol {
+            w = furthest_on_plane(&planes[..i], *plane, radius, dir, tol)?;
+        }
+    }
+    Some(w)
+}
+
+/// The point of the plane `n . w = b`, the ball and the earlier half-spaces furthest along `dir`.
+fn furthest_on_plane(earlier: &[HalfSpace], plane: HalfSpace, radius: Real, dir: Vec3, tol: Real) -> Option<Vec3> {
+    let n = plane.normal;
+    let dist = plane.offset;
+    if dist.abs() > radius + tol {
+        return None;
+    }
+    let centre = n * dist;
+    let disc_radius = (radius * radius - dist * dist).max(0.0).sqrt();
+    // The objective within the plane; every point of the disc is as good when it vanishes.
+    let in_plane = dir - n * n.dot(dir);
+    let mut w = centre + unit_or(in_plane, Vec3::ZERO) * disc_radius;
+    for (j, other) in earlier.iter().enumerate() {
+        if other.violation(w) > tol {
+            let cross = other.normal.cross(n);
+            if cross.length_squared() <= PARALLEL_SIN_SQ {
+                return None;
+            }
+            let line = cross.normalize();
+            let across = line.cross(n);
+            let s = (other.offset - other.normal.dot(centre)) / other.normal.dot(across);
+            w = furthest_on_line(&earlier[..j], centre + across * s, line, radius, dir, tol)?;
+        }
+    }
+    Some(w)
+}
+
+/// The point of the line `point + s line` (unit `line`), the ball and the earlier half-spaces
+/// furthest along `dir`.
+fn furthest_on_line(
+    earlier: &[HalfSpace],
+    point: Vec3,
+    line: Vec3,
+    radius: Real,
+    dir: Vec3,
+    tol: Real,
+) -> Option<Vec3> {
+    let along = point.dot(line);
+    let disc = along * along + radius * radius - point.length_squared();
+    if disc < -tol * radius.max(tol) {
+        return None;
+    }
+    let root = disc.max(0.0).sqrt();
+    let (mut lo, mut hi) = (-along - root, -along + root);
+    for other in earlier {
+        let need = other.offset - other.normal.dot(point);
+        let rate = other.normal.dot(line);
+        if rate * rate <= PARALLEL_SIN_SQ {
+            if need > tol {
+                return None;
+            }
+            continue;
+        }
+        let s = need / rate;
+        if rate > 0.0 {
+            lo = lo.max(s);
+        } else {
+            hi = hi.min(s);
+        }
+        if lo > hi + tol {
+            return None;
+        }
+    }
+    let slope = dir.dot(line);
+    let s = if lo > hi {
+        0.5 * (lo + hi)
+    } else if slope > 0.0 {
+        hi
+    } else if slope < 0.0 {
+        lo
+    } else {
+        0.0_f64.clamp(lo, hi)
+    };
+    Some(point + line * s)
+}
+
+/// The bisection on the relaxation, from the hard planes' optimum `best`, in at most `steps`
+/// steps: `2^-steps` of the range `[0, max(b_i + R)]`.
+fn bisect(
+    planes: &[HalfSpace],
+    hard: usize,
+    radius: Real,
+    target: Vec3,
+    tol: Real,
+    best: Vec3,
+    steps: usize,
+) -> Option<(Vec3, Real)> {
+    let mut best = best;
     // Relaxed by `hi`, every soft offset is at most `-radius`: the whole ball is feasible for them.
-    let mut hi = planes[hard..].iter().map(|p| p.offset + radius).fold(0.0, Real::max);
+    let mut hi = range(planes, hard, radius);
     let mut lo = 0.0;
     for _ in 0..steps {
         let mid = 0.5 * (lo + hi);
@@ -389,6 +604,39 @@ mod tests {
             }
         }
         assert!(relaxed > 100, "{relaxed}");
+    }
+
+    #[test]
+    fn the_exact_relaxation_agrees_with_the_bisection_and_keeps_the_hard_planes() {
+        let mut rng = DroneRng::new(7, 4);
+        let (mut relaxed, mut checked) = (0, 0);
+        for case in 0..2000 {
+            let m = 2 + case % 10;
+            let (planes, radius, target) = random_problem(&mut rng, m);
+            let hard = case % 3;
+            let tol = tolerance(&planes, radius, target);
+            if solve(&planes, Slack::NONE, radius, target, tol).is_ok() {
+                continue;
+            }
+            let Ok(best) = solve(&planes[..hard], Slack::NONE, radius, target, tol) else { continue };
+            relaxed += 1;
+            let delta = least_relaxation(&planes, hard, radius, best, tol, &mut vec![HalfSpace::NONE; m]);
+            let (_, bisected) = bisect(&planes, hard, radius, target, tol, best, BISECTION_STEPS).unwrap();
+            let scale = 1e-9 * (1.0 + radius);
+            assert!(delta <= bisected + scale, "case {case}: exact {delta} above the bisection's {bisected}");
+            assert!(delta >= bisected - scale, "case {case}: exact {delta} below the bisection's {bisected}");
+            // The closest point under it keeps every hard plane exactly and the soft ones to delta.
+            let w = solve(&planes, Slack { from: hard, amount: delta }, radius, target, tol)
+                .unwrap_or_else(|i| panic!("case {case}: infeasible at plane {i} under the exact relaxation"));
+            checked += 1;
+            assert!(w.length() <= radius * (1.0 + 1e-9));
+            for (j, p) in planes.iter().enumerate() {
+                let allowed = if j < hard { 0.0 } else { delta };
+                assert!(p.violation(w) <= allowed + scale, "case {case}: plane {j} violated by {}", p.violation(w));
+            }
+            assert_eq!(least_violating_after(&planes, hard, radius, target), Some((w, delta)));
+        }
+        assert!(relaxed > 500 && checked == relaxed, "{checked} of {relaxed}");
     }
 
     #[test]

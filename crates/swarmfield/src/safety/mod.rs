@@ -438,7 +438,7 @@ pub fn filter_with_guidance(
     let radius = limits.accel_step();
     let target = desired - current;
     if hard < scratch.len() {
-        if let Some((w, _)) = least_violating_soft(scratch, hard, radius, target) {
+        if let Some((w, _)) = lp::least_violating_soft_in(scratch, hard, radius, target) {
             let velocity = clamp_length(current + w, limits.max_speed);
             return Filtered { velocity, changed: velocity != desired, strained: false };
         }
