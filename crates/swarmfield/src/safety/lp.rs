@@ -81,7 +81,7 @@ const SOFT_BISECTION_STEPS: usize = 32;
 /// # Errors
 /// The index of the half-space that made the problem infeasible.
 pub fn closest_feasible(planes: &[HalfSpace], radius: Real, target: Vec3) -> Result<Vec3, usize> {
-    solve(planes, Slack::NONE, radius, target, tolerance(planes, radius, target))
+    solve(planes, Slack::NONE, radius, Objective::Closest(target), tolerance(planes, radius, target))
 }
 
 /// The least uniform relaxation `delta >= 0` under which the half-spaces and the ball have a
@@ -167,18 +167,18 @@ fn relax(
     spare: &mut [HalfSpace],
 ) -> Option<(Vec3, Real)> {
     let tol = tolerance(planes, radius, target);
-    if let Ok(w) = solve(planes, Slack::NONE, radius, target, tol) {
+    if let Ok(w) = solve(planes, Slack::NONE, radius, Objective::Closest(target), tol) {
         return Some((w, 0.0));
     }
     let hard = hard.min(planes.len());
-    let best = solve(&planes[..hard], Slack::NONE, radius, target, tol).ok()?;
+    let best = solve(&planes[..hard], Slack::NONE, radius, Objective::Closest(target), tol).ok()?;
     let exact = least_relaxation(planes, hard, radius, best, tol, spare);
     // Rounding (in the planes between nearly parallel ones) may leave the exact value a little
     // below what the solver accepts: then it is taken up by the bisection's resolution.
     let resolution = range(planes, hard, radius) * 0.5_f64.powi(32);
     for delta in [exact, exact + resolution] {
         if delta.is_finite()
-            && let Ok(w) = solve(planes, Slack { from: hard, amount: delta }, radius, target, tol)
+            && let Ok(w) = solve(planes, Slack { from: hard, amount: delta }, radius, Objective::Closest(target), tol)
         {
             return Some((w, delta));
         }
@@ -206,9 +206,9 @@ fn range(planes: &[HalfSpace], hard: usize, radius: Real) -> Real {
 /// to any better point, `i`'s violation falls to the others' level), so it maximises `n_i . w`
 /// over the ball, the hard planes and the planes `(n_j - n_i) . w >= b_j - b_i` on which `j`'s
 /// violation is at most `i`'s: a problem in three variables with a linear objective
-/// ([`furthest_along`]). This is RVO2-3D's `linearProgram4` construction, with hard planes kept.
-/// Expected `O(m)` three-variable solves of the `m` planes, against one full solve per step of
-/// a bisection.
+/// ([`Objective::Along`]). This is RVO2-3D's `linearProgram4` construction, with hard planes kept.
+/// At most one three-variable solve per soft plane, each over at most `m` planes,
+/// against one full solve per step of a bisection.
 ///
 /// Where rounding makes a three-variable problem infeasible the last point is kept, so the value
 /// is never below the least relaxation by more than rounding; the caller checks it by a solve.
@@ -241,101 +241,13 @@ fn least_relaxation(
             projected[count] = HalfSpace { normal: between / len, offset: (other.offset - plane.offset) / len };
             count += 1;
         }
-        if let Some(better) = furthest_along(&projected[..count], radius, plane.normal, tol) {
+        let furthest = Objective::Along(plane.normal);
+        if let Ok(better) = solve(&projected[..count], Slack::NONE, radius, furthest, tol) {
             w = better;
         }
         delta = delta.max(plane.violation(w));
     }
     delta
-}
-
-/// The point of the ball `|w| <= radius` and every half-space furthest along the unit `dir`
-/// (largest `dir . w`), or `None` when they have no common point: [`solve`] with a linear
-/// objective, level by level in the same way.
-fn furthest_along(planes: &[HalfSpace], radius: Real, dir: Vec3, tol: Real) -> Option<Vec3> {
-    let mut w = dir * radius;
-    for (i, plane) in planes.iter().enumerate() {
-        if plane.violation(w) > tol {
-            w = furthest_on_plane(&planes[..i], *plane, radius, dir, tol)?;
-        }
-    }
-    Some(w)
-}
-
-/// The point of the plane `n . w = b`, the ball and the earlier half-spaces furthest along `dir`.
-fn furthest_on_plane(earlier: &[HalfSpace], plane: HalfSpace, radius: Real, dir: Vec3, tol: Real) -> Option<Vec3> {
-    let n = plane.normal;
-    let dist = plane.offset;
-    if dist.abs() > radius + tol {
-        return None;
-    }
-    let centre = n * dist;
-    let disc_radius = (radius * radius - dist * dist).max(0.0).sqrt();
-    // The objective within the plane; every point of the disc is as good when it vanishes.
-    let in_plane = dir - n * n.dot(dir);
-    let mut w = centre + unit_or(in_plane, Vec3::ZERO) * disc_radius;
-    for (j, other) in earlier.iter().enumerate() {
-        if other.violation(w) > tol {
-            let cross = other.normal.cross(n);
-            if cross.length_squared() <= PARALLEL_SIN_SQ {
-                return None;
-            }
-            let line = cross.normalize();
-            let across = line.cross(n);
-            let s = (other.offset - other.normal.dot(centre)) / other.normal.dot(across);
-            w = furthest_on_line(&earlier[..j], centre + across * s, line, radius, dir, tol)?;
-        }
-    }
-    Some(w)
-}
-
-/// The point of the line `point + s line` (unit `line`), the ball and the earlier half-spaces
-/// furthest along `dir`.
-fn furthest_on_line(
-    earlier: &[HalfSpace],
-    point: Vec3,
-    line: Vec3,
-    radius: Real,
-    dir: Vec3,
-    tol: Real,
-) -> Option<Vec3> {
-    let along = point.dot(line);
-    let disc = along * along + radius * radius - point.length_squared();
-    if disc < -tol * radius.max(tol) {
-        return None;
-    }
-    let root = disc.max(0.0).sqrt();
-    let (mut lo, mut hi) = (-along - root, -along + root);
-    for other in earlier {
-        let need = other.offset - other.normal.dot(point);
-        let rate = other.normal.dot(line);
-        if rate * rate <= PARALLEL_SIN_SQ {
-            if need > tol {
-                return None;
-            }
-            continue;
-        }
-        let s = need / rate;
-        if rate > 0.0 {
-            lo = lo.max(s);
-        } else {
-            hi = hi.min(s);
-        }
-        if lo > hi + tol {
-            return None;
-        }
-    }
-    let slope = dir.dot(line);
-    let s = if lo > hi {
-        0.5 * (lo + hi)
-    } else if slope > 0.0 {
-        hi
-    } else if slope < 0.0 {
-        lo
-    } else {
-        0.0_f64.clamp(lo, hi)
-    };
-    Some(point + line * s)
 }
 
 /// The bisection on the relaxation, from the hard planes' optimum `best`, in at most `steps`
@@ -358,7 +270,7 @@ fn bisect(
         if !(mid > lo && mid < hi) {
             break;
         }
-        match solve(planes, Slack { from: hard, amount: mid }, radius, target, tol) {
+        match solve(planes, Slack { from: hard, amount: mid }, radius, Objective::Closest(target), tol) {
             Ok(w) => {
                 hi = mid;
                 best = w;
@@ -366,7 +278,7 @@ fn bisect(
             Err(_) => lo = mid,
         }
     }
-    if let Ok(w) = solve(planes, Slack { from: hard, amount: hi }, radius, target, tol) {
+    if let Ok(w) = solve(planes, Slack { from: hard, amount: hi }, radius, Objective::Closest(target), tol) {
         best = w;
     }
     Some((best, hi))
@@ -392,12 +304,65 @@ fn tolerance(planes: &[HalfSpace], radius: Real, target: Vec3) -> Real {
     REL_TOL * scale.max(Real::MIN_POSITIVE)
 }
 
+/// What the incremental solver optimises over the feasible set.
+#[derive(Clone, Copy)]
+enum Objective {
+    /// The point closest to a target (the filter's problem).
+    Closest(Vec3),
+    /// The point furthest along a unit direction (the relaxation's subproblem).
+    Along(Vec3),
+}
+
+impl Objective {
+    /// The optimum in the ball alone.
+    fn in_ball(self, radius: Real) -> Vec3 {
+        match self {
+            Self::Closest(target) => clamp_length(target, radius),
+            Self::Along(dir) => dir * radius,
+        }
+    }
+
+    /// The optimum in the disc of `centre` (on the plane of unit normal `n`) and `disc_radius`;
+    /// for `Along` a direction normal to the plane makes every point of the disc optimal.
+    fn in_disc(self, n: Vec3, dist: Real, centre: Vec3, disc_radius: Real) -> Vec3 {
+        match self {
+            Self::Closest(target) => {
+                let w = target + n * (dist - n.dot(target));
+                let off = w - centre;
+                if off.length_squared() > disc_radius * disc_radius {
+                    centre + unit_or(off, n.any_orthonormal_vector()) * disc_radius
+                } else {
+                    w
+                }
+            }
+            Self::Along(dir) => centre + unit_or(dir - n * n.dot(dir), Vec3::ZERO) * disc_radius,
+        }
+    }
+
+    /// The optimal parameter `s` in `[lo, hi]` on the line `point + s line` (unit `line`).
+    fn on_segment(self, point: Vec3, line: Vec3, lo: Real, hi: Real) -> Real {
+        match self {
+            Self::Closest(target) => line.dot(target - point).clamp(lo, hi),
+            Self::Along(dir) => {
+                let slope = dir.dot(line);
+                if slope > 0.0 {
+                    hi
+                } else if slope < 0.0 {
+                    lo
+                } else {
+                    0.0_f64.clamp(lo, hi)
+                }
+            }
+        }
+    }
+}
+
 /// The incremental solver, with every offset lowered by `slack`.
-fn solve(planes: &[HalfSpace], slack: Slack, radius: Real, target: Vec3, tol: Real) -> Result<Vec3, usize> {
-    let mut w = clamp_length(target, radius);
+fn solve(planes: &[HalfSpace], slack: Slack, radius: Real, objective: Objective, tol: Real) -> Result<Vec3, usize> {
+    let mut w = objective.in_ball(radius);
     for (i, plane) in planes.iter().enumerate() {
         if plane.violation(w) - slack.of(i) > tol {
-            w = on_plane(&planes[..i], *plane, slack.of(i), slack, radius, target, tol).ok_or(i)?;
+            w = on_plane(&planes[..i], *plane, slack.of(i), slack, radius, objective, tol).ok_or(i)?;
         }
     }
     Ok(w)
@@ -410,7 +375,7 @@ fn on_plane(
     own_slack: Real,
     slack: Slack,
     radius: Real,
-    target: Vec3,
+    objective: Objective,
     tol: Real,
 ) -> Option<Vec3> {
     let n = plane.normal;
@@ -420,11 +385,7 @@ fn on_plane(
     }
     let centre = n * dist;
     let disc_radius = (radius * radius - dist * dist).max(0.0).sqrt();
-    let mut w = target + n * (dist - n.dot(target));
-    let off = w - centre;
-    if off.length_squared() > disc_radius * disc_radius {
-        w = centre + unit_or(off, n.any_orthonormal_vector()) * disc_radius;
-    }
+    let mut w = objective.in_disc(n, dist, centre, disc_radius);
     for (j, other) in earlier.iter().enumerate() {
         if other.violation(w) - slack.of(j) > tol {
             let cross = other.normal.cross(n);
@@ -438,7 +399,7 @@ fn on_plane(
             // perpendicular to the line.
             let across = dir.cross(n);
             let s = (other.offset - slack.of(j) - other.normal.dot(centre)) / other.normal.dot(across);
-            w = on_line(&earlier[..j], centre + across * s, dir, slack, radius, target, tol)?;
+            w = on_line(&earlier[..j], centre + across * s, dir, slack, radius, objective, tol)?;
         }
     }
     Some(w)
@@ -452,7 +413,7 @@ fn on_line(
     dir: Vec3,
     slack: Slack,
     radius: Real,
-    target: Vec3,
+    objective: Objective,
     tol: Real,
 ) -> Option<Vec3> {
     let along = point.dot(dir);
@@ -481,7 +442,7 @@ fn on_line(
             return None;
         }
     }
-    let s = if lo > hi { 0.5 * (lo + hi) } else { dir.dot(target - point).clamp(lo, hi) };
+    let s = if lo > hi { 0.5 * (lo + hi) } else { objective.on_segment(point, dir, lo, hi) };
     Some(point + dir * s)
 }
 
@@ -615,10 +576,12 @@ mod tests {
             let (planes, radius, target) = random_problem(&mut rng, m);
             let hard = case % 3;
             let tol = tolerance(&planes, radius, target);
-            if solve(&planes, Slack::NONE, radius, target, tol).is_ok() {
+            if solve(&planes, Slack::NONE, radius, Objective::Closest(target), tol).is_ok() {
                 continue;
             }
-            let Ok(best) = solve(&planes[..hard], Slack::NONE, radius, target, tol) else { continue };
+            let Ok(best) = solve(&planes[..hard], Slack::NONE, radius, Objective::Closest(target), tol) else {
+                continue;
+            };
             relaxed += 1;
             let delta = least_relaxation(&planes, hard, radius, best, tol, &mut vec![HalfSpace::NONE; m]);
             let (_, bisected) = bisect(&planes, hard, radius, target, tol, best, BISECTION_STEPS).unwrap();
@@ -626,7 +589,7 @@ mod tests {
             assert!(delta <= bisected + scale, "case {case}: exact {delta} above the bisection's {bisected}");
             assert!(delta >= bisected - scale, "case {case}: exact {delta} below the bisection's {bisected}");
             // The closest point under it keeps every hard plane exactly and the soft ones to delta.
-            let w = solve(&planes, Slack { from: hard, amount: delta }, radius, target, tol)
+            let w = solve(&planes, Slack { from: hard, amount: delta }, radius, Objective::Closest(target), tol)
                 .unwrap_or_else(|i| panic!("case {case}: infeasible at plane {i} under the exact relaxation"));
             checked += 1;
             assert!(w.length() <= radius * (1.0 + 1e-9));
