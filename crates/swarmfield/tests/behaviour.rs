@@ -311,3 +311,40 @@ fn guided_finds_the_hole_full_hovers_in_front_of_the_wall() {
     let (start, goal) = (s.drones[0].start, s.drones[0].goal);
     assert!(route >= start.distance(goal) && route <= 1.05 * (start.distance(via) + via.distance(goal)), "{route}");
 }
+
+/// A route that squeezes between spheres with no room for the buffer
+/// (`tests/scenes/dense-pocket.toml`, cut from a dense generated forest): the drone stalls in
+/// front of the gap, where the repulsion weighted by a sub-goal a whole lookahead ahead outweighs
+/// the attraction. Each stall among the obstacles halves the lookahead, which brings the drone
+/// through in a few hundred steps. With the full lookahead kept, it chattered in front of the
+/// gap for the whole 20,000-step budget.
+#[test]
+fn guided_squeezes_through_a_dense_pocket_once_its_lookahead_narrows() {
+    let path = format!("{}/tests/scenes/dense-pocket.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut s = Scenario::from_path(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    s.params.max_steps = 3000;
+    let report = run(&s, Method::Guided);
+    assert!(report.success && report.collisions == 0, "{report:?}");
+    assert!(report.min_clearance.is_some_and(|c| c > 0.0), "{report:?}");
+}
+
+/// The same squeeze in a designed world: one drone through a square window little wider than
+/// itself (clearance 0.1 and 0.3 a side for `r = 0.5`) in a wall from fence to fence and floor
+/// to ceiling. With the full lookahead kept it hovered in front of either for the whole budget.
+#[test]
+fn guided_flies_through_a_window_little_wider_than_the_drone() {
+    for width in [1.2, 1.6] {
+        let (y0, z0) = (2.0, 4.0);
+        let (y1, z1) = (y0 + width, z0 + width);
+        let mut text =
+            String::from("[world]\nfloor = 0.0\nbounds = { min = [-2.0, -10.0, 0.0], max = [22.0, 10.0, 10.0] }\n");
+        for (a, b, c, d) in [(-11.0, y0, -1.0, 11.0), (y1, 11.0, -1.0, 11.0), (y0, y1, -1.0, z0), (y0, y1, z1, 11.0)] {
+            let (cy, cz, sy, sz) = (0.5 * (a + b), 0.5 * (c + d), b - a, d - c);
+            text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
+        }
+        text += "[[drones]]\nstart = [0.0, -3.0, 2.0]\ngoal = [20.0, -2.0, 3.0]\n[planner]\nmax_steps = 4000\n";
+        let s = Scenario::from_str_as(&text, swarmfield::scenario::Format::Toml, "window.toml").unwrap();
+        let report = run(&s, Method::Guided);
+        assert!(report.success && report.collisions == 0, "width {width}: {report:?}");
+    }
+}

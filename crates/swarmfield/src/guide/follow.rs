@@ -5,7 +5,12 @@
 //! of its last place (a window, so a route that folds back on itself is followed in order). The
 //! sub-goal is `route(s + a)` for the first `a` of `L, L/2, L/4, L/8` whose segment from the
 //! drone keeps clear of every static obstacle (the caller's `visible`); when none does,
-//! `route(s + L)` all the same, and a replan is due.
+//! `route(s + L)` all the same, and a replan is due. After a stall among static obstacles
+//! ([`Follower::narrow`]) those candidates start from `L/2`, and from half that again after each
+//! further one (down to `L/32`), until the drone has made `L` of progress since the latest: a
+//! sub-goal nearer the drone lowers the weight `|P - g_sub|^p` of every repulsion, so a drone
+//! whose route squeezes between obstacles inches through the gap instead of stalling in front
+//! of it (docs/ALGORITHM.md section 13.3).
 //!
 //! The route is planned again from the drone's position when its goal changes (a formation that
 //! has settled), when the stall detector fired ([`Follower::request_replan`]), when the drone is
@@ -57,7 +62,17 @@ pub struct Follower {
     replan_wanted: bool,
     /// The first step at which a wanted replan may run.
     next_replan: usize,
+    /// Stalls on the way since the drone last made a lookahead of progress: each halves the
+    /// lookahead the sub-goal starts from (at most [`MAX_NARROWING`] times).
+    narrowed: u8,
+    /// The place on the route at the latest stall.
+    narrowed_at: Real,
 }
+
+/// The most halvings of the lookahead after stalls (down to `L / 32`: in a square window in a
+/// wall, 1.2 wide for a drone of radius 0.5, the fifth gets it through; docs/ALGORITHM.md
+/// section 13.3).
+const MAX_NARROWING: u8 = 5;
 
 impl Follower {
     /// Plans the route from `from` to `goal` (see [`Guide::plan`]); a plan after the first counts
@@ -78,6 +93,10 @@ impl Follower {
         if self.planned_for.is_some() {
             self.replans += 1;
         }
+        if self.planned_for != Some(goal) {
+            self.narrowed = 0;
+        }
+        self.narrowed_at = 0.0;
         self.planned_for = Some(goal);
         self.replan_wanted = false;
         self.progress = 0.0;
@@ -97,6 +116,31 @@ impl Follower {
     /// Asks for a replan from the drone's position (the stall detector fired).
     pub fn request_replan(&mut self) {
         self.replan_wanted = true;
+    }
+
+    /// Halves the lookahead the sub-goal starts from (down to `L / 32`), until the drone has made
+    /// a full lookahead of progress along its route: for a drone stalled among static obstacles,
+    /// whose route squeezes between them.
+    ///
+    /// ```
+    /// use swarmfield::guide::{FollowContext, Follower, Guide};
+    /// use swarmfield::math::Vec3;
+    /// use swarmfield::PlannerParams;
+    /// let (from, goal) = (Vec3::ZERO, Vec3::X * 10.0);
+    /// let guide = Guide::new(&[], &[from, goal], &PlannerParams::default());
+    /// let ctx = FollowContext {
+    ///     guide: &guide, lookahead: 2.0, horizon: 5.0, step: 0, cooldown: 40, moving: &[],
+    ///     safety_radius: 0.5, goals_settled: true,
+    /// };
+    /// let mut follower = Follower::default();
+    /// follower.plan(&guide, from, goal, &[]);
+    /// assert_eq!(follower.sub_goal(from, goal, &ctx, |_, _| true), Vec3::X * 2.0);
+    /// follower.narrow();
+    /// assert_eq!(follower.sub_goal(from, goal, &ctx, |_, _| true), Vec3::X * 1.0);
+    /// ```
+    pub fn narrow(&mut self) {
+        self.narrowed = (self.narrowed + 1).min(MAX_NARROWING);
+        self.narrowed_at = self.progress;
     }
 
     /// The route in force.
@@ -167,6 +211,9 @@ impl Follower {
         let l = ctx.lookahead;
         let (s, off) = route.project(p, self.progress - l, self.progress + 2.0 * l);
         self.progress = s;
+        if s > self.narrowed_at + l {
+            self.narrowed = 0;
+        }
         let reach = ctx.safety_radius + ctx.guide.buffer();
         let blocked = || {
             route
@@ -176,7 +223,7 @@ impl Follower {
         if off > l || (!ctx.moving.is_empty() && blocked()) {
             self.replan_wanted = true;
         }
-        let mut ahead = l;
+        let mut ahead = l * 0.5_f64.powi(i32::from(self.narrowed));
         for _ in 0..4 {
             let c = route.point_at(s + ahead);
             if visible(p, c) {
@@ -239,6 +286,32 @@ mod tests {
         let moving = FollowContext { goals_settled: false, ..context(&guide, 5) };
         assert_eq!(f.sub_goal(at, Vec3::Y * 7.0, &moving, |_, _| true), Vec3::Y * 7.0);
         assert_eq!(f.replans(), 1);
+    }
+
+    #[test]
+    fn each_stall_among_obstacles_halves_the_lookahead_until_the_drone_has_made_one() {
+        let (guide, mut f, goal) = along_x();
+        let all = |_: Vec3, _: Vec3| true;
+        let at = Vec3::new(1.0, 0.0, 0.0);
+        assert_eq!(f.sub_goal(at, goal, &context(&guide, 1), all), Vec3::X * 3.0);
+        // Five stalls: L/2 to L/32 ahead; a sixth keeps L/32.
+        for (k, ahead) in [(1, 1.0), (2, 0.5), (3, 0.25), (4, 0.125), (5, 0.0625), (6, 0.0625)] {
+            f.narrow();
+            assert_eq!(f.sub_goal(at, goal, &context(&guide, 1 + k), all), at + Vec3::X * ahead, "stall {k}");
+        }
+        // Out of sight at L/32, the shorter points are tried as before.
+        let near = |_: Vec3, b: Vec3| b.x <= 1.02;
+        assert!(f.sub_goal(at, goal, &context(&guide, 8), near).distance(at + Vec3::X * 0.015625) < 1e-12);
+        // Progress of less than L since the last stall keeps the narrowed lookahead, a full L ends it.
+        let on = Vec3::new(2.9, 0.0, 0.0);
+        assert!(f.sub_goal(on, goal, &context(&guide, 9), all).distance(on + Vec3::X * 0.0625) < 1e-12);
+        let past = Vec3::new(3.1, 0.0, 0.0);
+        assert_eq!(f.sub_goal(past, goal, &context(&guide, 10), all), past + Vec3::X * 2.0);
+        // A new goal starts from the full lookahead.
+        f.narrow();
+        let other = Vec3::new(3.1, 8.0, 0.0);
+        let sub = f.sub_goal(past, other, &context(&guide, 11), all);
+        assert!((sub.distance(past) - 2.0).abs() < 1e-9, "{sub}");
     }
 
     #[test]

@@ -435,7 +435,17 @@ impl StepContext<'_> {
             force += push;
             memory.escape_started = started;
             if started && self.follow.is_some() {
-                memory.follower_mut().request_replan();
+                // Stalled among the static obstacles (not only by other drones or a surface):
+                // the route squeezes between them, so the sub-goal comes closer.
+                let among_obstacles = sources[..obstacle_sources]
+                    .iter()
+                    .filter(within)
+                    .any(|&(j, _)| !self.obstacles[j as usize].shape.is_unbounded());
+                let follower = memory.follower_mut();
+                follower.request_replan();
+                if among_obstacles {
+                    follower.narrow();
+                }
             }
         }
         memory.free_step = free_speed * k.dt;
