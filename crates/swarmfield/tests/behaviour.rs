@@ -348,3 +348,26 @@ fn guided_flies_through_a_window_little_wider_than_the_drone() {
         assert!(report.success && report.collisions == 0, "width {width}: {report:?}");
     }
 }
+
+/// The narrowed lookahead weakens the repulsion that keeps a drone clear, so it is the safety
+/// filter's to use: with the filter off the field flies as it did, and in a window 1.8 wide
+/// the drone hovers in front of the wall, clear of it, instead of arriving as it does with
+/// the filter (with the narrowing and no filter, pillar fields and city blocks had contacts).
+#[test]
+fn without_the_filter_the_lookahead_is_kept() {
+    let (y0, z0, width) = (2.0, 4.0, 1.8);
+    let (y1, z1) = (y0 + width, z0 + width);
+    let mut text =
+        String::from("[world]\nfloor = 0.0\nbounds = { min = [-2.0, -10.0, 0.0], max = [22.0, 10.0, 10.0] }\n");
+    for (a, b, c, d) in [(-11.0, y0, -1.0, 11.0), (y1, 11.0, -1.0, 11.0), (y0, y1, -1.0, z0), (y0, y1, z1, 11.0)] {
+        let (cy, cz, sy, sz) = (0.5 * (a + b), 0.5 * (c + d), b - a, d - c);
+        text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
+    }
+    text += "[[drones]]\nstart = [0.0, -3.0, 2.0]\ngoal = [20.0, -2.0, 3.0]\n[planner]\nmax_steps = 3000\n";
+    let mut s = Scenario::from_str_as(&text, swarmfield::scenario::Format::Toml, "window.toml").unwrap();
+    let filtered = run(&s, Method::Guided);
+    assert!(filtered.success, "{filtered:?}");
+    s.params.safety = swarmfield::safety::SafetyMode::Off;
+    let alone = run(&s, Method::Guided);
+    assert!(!alone.success && alone.collisions == 0 && alone.drones[0].escapes > 0, "{alone:?}");
+}

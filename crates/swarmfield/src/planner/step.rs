@@ -436,11 +436,14 @@ impl StepContext<'_> {
             memory.escape_started = started;
             if started && self.follow.is_some() {
                 // Stalled among the static obstacles (not only by other drones or a surface):
-                // the route squeezes between them, so the sub-goal comes closer.
-                let among_obstacles = sources[..obstacle_sources]
-                    .iter()
-                    .filter(within)
-                    .any(|&(j, _)| !self.obstacles[j as usize].shape.is_unbounded());
+                // the route squeezes between them, so the sub-goal comes closer. A nearer
+                // sub-goal weakens the repulsion that keeps the drone clear, so only the safety
+                // filter makes that safe: without it the lookahead stays.
+                let among_obstacles = setup.safety.is_some()
+                    && sources[..obstacle_sources]
+                        .iter()
+                        .filter(within)
+                        .any(|&(j, _)| !self.obstacles[j as usize].shape.is_unbounded());
                 let follower = memory.follower_mut();
                 follower.request_replan();
                 if among_obstacles {
