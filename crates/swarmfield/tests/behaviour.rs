@@ -328,23 +328,30 @@ fn guided_squeezes_through_a_dense_pocket_once_its_lookahead_narrows() {
     assert!(report.min_clearance.is_some_and(|c| c > 0.0), "{report:?}");
 }
 
+/// A wall from fence to fence and floor to ceiling at `x = 10`, 1 thick, with one square window
+/// `width` wide (its corner at `y = 2`, `z = 4`), and one drone to fly through it.
+fn window_wall(width: f64, max_steps: usize) -> Scenario {
+    let (y0, z0) = (2.0, 4.0);
+    let (y1, z1) = (y0 + width, z0 + width);
+    let mut text =
+        String::from("[world]\nfloor = 0.0\nbounds = { min = [-2.0, -10.0, 0.0], max = [22.0, 10.0, 10.0] }\n");
+    for (a, b, c, d) in [(-11.0, y0, -1.0, 11.0), (y1, 11.0, -1.0, 11.0), (y0, y1, -1.0, z0), (y0, y1, z1, 11.0)] {
+        let (cy, cz, sy, sz) = (0.5 * (a + b), 0.5 * (c + d), b - a, d - c);
+        text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
+    }
+    text += &format!(
+        "[[drones]]\nstart = [0.0, -3.0, 2.0]\ngoal = [20.0, -2.0, 3.0]\n[planner]\nmax_steps = {max_steps}\n"
+    );
+    Scenario::from_str_as(&text, swarmfield::scenario::Format::Toml, "window.toml").unwrap()
+}
+
 /// The same squeeze in a designed world: one drone through a square window little wider than
-/// itself (clearance 0.1 and 0.3 a side for `r = 0.5`) in a wall from fence to fence and floor
-/// to ceiling. With the full lookahead kept it hovered in front of either for the whole budget.
+/// itself (clearance 0.1 and 0.3 a side for `r = 0.5`). With the full lookahead kept it hovered
+/// in front of either for the whole budget.
 #[test]
 fn guided_flies_through_a_window_little_wider_than_the_drone() {
     for width in [1.2, 1.6] {
-        let (y0, z0) = (2.0, 4.0);
-        let (y1, z1) = (y0 + width, z0 + width);
-        let mut text =
-            String::from("[world]\nfloor = 0.0\nbounds = { min = [-2.0, -10.0, 0.0], max = [22.0, 10.0, 10.0] }\n");
-        for (a, b, c, d) in [(-11.0, y0, -1.0, 11.0), (y1, 11.0, -1.0, 11.0), (y0, y1, -1.0, z0), (y0, y1, z1, 11.0)] {
-            let (cy, cz, sy, sz) = (0.5 * (a + b), 0.5 * (c + d), b - a, d - c);
-            text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
-        }
-        text += "[[drones]]\nstart = [0.0, -3.0, 2.0]\ngoal = [20.0, -2.0, 3.0]\n[planner]\nmax_steps = 4000\n";
-        let s = Scenario::from_str_as(&text, swarmfield::scenario::Format::Toml, "window.toml").unwrap();
-        let report = run(&s, Method::Guided);
+        let report = run(&window_wall(width, 4000), Method::Guided);
         assert!(report.success && report.collisions == 0, "width {width}: {report:?}");
     }
 }
@@ -355,16 +362,7 @@ fn guided_flies_through_a_window_little_wider_than_the_drone() {
 /// the filter (with the narrowing and no filter, pillar fields and city blocks had contacts).
 #[test]
 fn without_the_filter_the_lookahead_is_kept() {
-    let (y0, z0, width) = (2.0, 4.0, 1.8);
-    let (y1, z1) = (y0 + width, z0 + width);
-    let mut text =
-        String::from("[world]\nfloor = 0.0\nbounds = { min = [-2.0, -10.0, 0.0], max = [22.0, 10.0, 10.0] }\n");
-    for (a, b, c, d) in [(-11.0, y0, -1.0, 11.0), (y1, 11.0, -1.0, 11.0), (y0, y1, -1.0, z0), (y0, y1, z1, 11.0)] {
-        let (cy, cz, sy, sz) = (0.5 * (a + b), 0.5 * (c + d), b - a, d - c);
-        text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
-    }
-    text += "[[drones]]\nstart = [0.0, -3.0, 2.0]\ngoal = [20.0, -2.0, 3.0]\n[planner]\nmax_steps = 3000\n";
-    let mut s = Scenario::from_str_as(&text, swarmfield::scenario::Format::Toml, "window.toml").unwrap();
+    let mut s = window_wall(1.8, 3000);
     let filtered = run(&s, Method::Guided);
     assert!(filtered.success, "{filtered:?}");
     s.params.safety = swarmfield::safety::SafetyMode::Off;
