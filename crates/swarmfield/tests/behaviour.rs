@@ -286,17 +286,29 @@ fn guided_replans_where_moving_obstacles_cross_the_routes() {
     assert_eq!(report.drones.iter().map(|d| d.guide_replans).sum::<u32>(), 0, "{report:?}");
 }
 
+/// A world `[-2, 22] x [-half, half] x [0, half]` over a floor, crossed at `x = 10` by a wall of
+/// boxes 1 thick from fence to fence and floor to ceiling, with one square window `width` wide
+/// whose lower corner is at `(y, z) = corner` (TOML, for the caller to add its drones).
+fn wall_with_window(half: f64, corner: (f64, f64), width: f64) -> String {
+    let ((y0, z0), out) = (corner, half + 1.0);
+    let (y1, z1) = (y0 + width, z0 + width);
+    let mut text = format!(
+        "[world]\nfloor = 0.0\nbounds = {{ min = [-2.0, {:?}, 0.0], max = [22.0, {half:?}, {half:?}] }}\n",
+        -half
+    );
+    for (a, b, c, d) in [(-out, y0, -1.0, out), (y1, out, -1.0, out), (y0, y1, -1.0, z0), (y0, y1, z1, out)] {
+        let (cy, cz, sy, sz) = (0.5 * (a + b), 0.5 * (c + d), b - a, d - c);
+        text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
+    }
+    text
+}
+
 /// Issue 13: the guide gets through a gap that the paper's field does not find. A wall of boxes
 /// across the world from fence to fence and floor to ceiling, with one hole off the line of sight.
 #[test]
 fn guided_finds_the_hole_full_hovers_in_front_of_the_wall() {
-    let mut text = String::from("[world]\nfloor = 0.0\nbounds = { min = [-2.0, -8.0, 0.0], max = [22.0, 8.0, 8.0] }\n");
     // The hole: y in [4, 6.5], z in [3, 5.5]; the wall at x = 10 around it.
-    for (y0, y1, z0, z1) in [(-9.0, 4.0, -1.0, 9.0), (6.5, 9.0, -1.0, 9.0), (4.0, 6.5, -1.0, 3.0), (4.0, 6.5, 5.5, 9.0)]
-    {
-        let (cy, cz, sy, sz) = (0.5 * (y0 + y1), 0.5 * (z0 + z1), y1 - y0, z1 - z0);
-        text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
-    }
+    let mut text = wall_with_window(8.0, (4.0, 3.0), 2.5);
     text += "[[drones]]\nstart = [0.0, -3.0, 2.0]\ngoal = [20.0, -2.0, 3.0]\n";
     let s = Scenario::from_str_as(&text, swarmfield::scenario::Format::Toml, "wall.toml").unwrap();
     assert_eq!(s.params.method, Method::Guided, "a scenario naming no method is guided");
@@ -328,17 +340,10 @@ fn guided_squeezes_through_a_dense_pocket_once_its_lookahead_narrows() {
     assert!(report.min_clearance.is_some_and(|c| c > 0.0), "{report:?}");
 }
 
-/// A wall from fence to fence and floor to ceiling at `x = 10`, 1 thick, with one square window
-/// `width` wide (its corner at `y = 2`, `z = 4`), and one drone to fly through it.
+/// [`wall_with_window`] 20 wide and 10 high with a window `width` wide at `(y, z) = (2, 4)`, and
+/// one drone to fly through it.
 fn window_wall(width: f64, max_steps: usize) -> Scenario {
-    let (y0, z0) = (2.0, 4.0);
-    let (y1, z1) = (y0 + width, z0 + width);
-    let mut text =
-        String::from("[world]\nfloor = 0.0\nbounds = { min = [-2.0, -10.0, 0.0], max = [22.0, 10.0, 10.0] }\n");
-    for (a, b, c, d) in [(-11.0, y0, -1.0, 11.0), (y1, 11.0, -1.0, 11.0), (y0, y1, -1.0, z0), (y0, y1, z1, 11.0)] {
-        let (cy, cz, sy, sz) = (0.5 * (a + b), 0.5 * (c + d), b - a, d - c);
-        text += &format!("[[obstacles]]\nshape = \"box\"\ncenter = [10.0, {cy}, {cz}]\nsize = [1.0, {sy}, {sz}]\n");
-    }
+    let mut text = wall_with_window(10.0, (2.0, 4.0), width);
     text += &format!(
         "[[drones]]\nstart = [0.0, -3.0, 2.0]\ngoal = [20.0, -2.0, 3.0]\n[planner]\nmax_steps = {max_steps}\n"
     );
