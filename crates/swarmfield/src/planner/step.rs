@@ -35,7 +35,7 @@ use crate::safety::{
     Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, SettleBuffers, Settled, filter_with_guidance,
     settle_strained_in,
 };
-use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex};
+use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, for_each_within_sq};
 
 /// Below this many drones a step runs on the calling thread (rayon's overhead would dominate).
 pub const PARALLEL_MIN_DRONES: usize = 256;
@@ -351,12 +351,15 @@ impl StepContext<'_> {
         // above rounding), tested on the squared distance before the source is computed.
         let cut = (reach.drones + (field.safety_radius + self.max_radius)) * (1.0 + 1e-9);
         let cut_sq = cut * cut;
+        let source = |k: usize, q: Vec3, sources: &mut Sources| {
+            let s = field.drone_source_of(i, p, k, q, self.limits[k].safety_radius);
+            if s.clearance <= reach.drones {
+                sources.push((k as u32, s));
+            }
+        };
         let drone = |k: usize, q: Vec3, sources: &mut Sources| {
             if k != i && p.distance_squared(q) <= cut_sq {
-                let s = field.drone_source_of(i, p, k, q, self.limits[k].safety_radius);
-                if s.clearance <= reach.drones {
-                    sources.push((k as u32, s));
-                }
+                source(k, q, sources);
             }
         };
         match self.neighbours {
@@ -374,9 +377,8 @@ impl StepContext<'_> {
                     obstacle(j as usize, sources);
                 }
                 let first_drone = sources.len();
-                for &k in lists.candidates(i) {
-                    drone(k as usize, self.positions[k as usize], sources);
-                }
+                // The lists hold no drone itself; the cut is tested without a branch.
+                for_each_within_sq(p, cut_sq, lists.candidates(i), self.positions, |k, q| source(k, q, sources));
                 first_drone
             }
         }

@@ -41,7 +41,9 @@ use crate::obstacle::Obstacle;
 use crate::params::{DroneLimits, PlannerParams};
 #[cfg(feature = "parallel")]
 use crate::planner::PARALLEL_MIN_DRONES;
-use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, SharedIndex};
+use crate::spatial::{
+    IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, SharedIndex, for_each_within_sq,
+};
 
 /// Displacements shorter than this (world units) do not count for reversals.
 const MIN_MOVE: Real = 1e-9;
@@ -331,15 +333,18 @@ impl StepInputs<'_> {
                 }
             }
             Some((lists, _)) => {
-                for &k in lists.candidates(i) {
-                    let k = k as usize;
-                    if k > i {
-                        let start = old[i].distance(old[k]);
-                        if start <= self.pair_reach {
-                            observe_pair(k, start);
-                        }
+                // The lists are sorted: the drones after `i` are a tail. A drone beyond the
+                // reach by a relative margin far above rounding is dropped without a branch
+                // before its distance is taken; the exact test decides the rest.
+                let candidates = lists.candidates(i);
+                let after = &candidates[candidates.partition_point(|&k| k as usize <= i)..];
+                let cut = self.pair_reach * (1.0 + 1e-9);
+                for_each_within_sq(old[i], cut * cut, after, old, |k, q| {
+                    let start = old[i].distance(q);
+                    if start <= self.pair_reach {
+                        observe_pair(k, start);
                     }
-                }
+                });
             }
         }
         previous.clear();

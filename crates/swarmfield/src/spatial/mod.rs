@@ -21,11 +21,13 @@ mod drone_grid;
 mod near_list;
 mod neighbour_lists;
 mod obstacle_index;
+mod sieve;
 
 pub use drone_grid::DroneGrid;
 pub use near_list::NearList;
 pub use neighbour_lists::NeighbourLists;
 pub use obstacle_index::ObstacleIndex;
+pub use sieve::{Sieve, for_each_within_sq};
 
 use crate::math::Real;
 

@@ -10,7 +10,7 @@
 //! `m = r / 4` and drones at `v_max` a rebuild happens every
 //! `m / (2 v_max dt)` steps. Memory: one list of about `K (1 + m / r)^3` indices per drone.
 
-use super::DroneGrid;
+use super::{DroneGrid, Sieve};
 use crate::math::{Real, Vec3};
 
 /// Swarms of at most this many drones build their lists by testing every pair: cheaper than
@@ -88,11 +88,13 @@ impl NeighbourLists {
                 list.extend(positions.iter().enumerate().filter(near).map(|(k, _)| k as u32));
                 return;
             }
+            // About half the candidates of the 27 cells are kept: a sieve, not a branch.
+            let mut sieve = Sieve::default();
             grid.for_each_candidate_within(p, reach, |k, q| {
-                if k != i && p.distance_squared(q) <= reach_sq {
-                    list.push(k as u32);
-                }
+                let keep = (k != i) & (p.distance_squared(q) <= reach_sq);
+                sieve.offer(k as u32, keep, |kept| list.extend_from_slice(kept));
             });
+            sieve.finish(|kept| list.extend_from_slice(kept));
             list.sort_unstable();
         };
         #[cfg(feature = "parallel")]

@@ -1,0 +1,136 @@
+//! Candidates kept without a branch on the test that keeps them.
+//!
+//! A neighbour list holds about twice the drones that a step keeps (its radius has a margin,
+//! and a cube of candidates rounds a ball of reach), and which ones are kept is close to a coin
+//! toss, so a branch on the distance test is mispredicted about once in three candidates, each
+//! time costing more than the test. A sieve writes every candidate into a small buffer on the
+//! stack and advances the buffer's length by the test's outcome (0 or 1), then hands the kept
+//! ones on in their order. The candidates kept, and their order, are those of the plain loop.
+
+use crate::math::{Real, Vec3};
+
+/// Candidates written before the kept ones are handed on.
+const CHUNK: usize = 64;
+
+/// A buffer of kept candidates (see the module docs).
+///
+/// ```
+/// use swarmfield::spatial::Sieve;
+/// let mut kept = Vec::new();
+/// let mut sieve = Sieve::default();
+/// for k in 0..200_u32 {
+///     sieve.offer(k, k % 3 == 0, |chunk| kept.extend_from_slice(chunk));
+/// }
+/// sieve.finish(|chunk| kept.extend_from_slice(chunk));
+/// assert_eq!(kept, (0..200).filter(|k| k % 3 == 0).collect::<Vec<u32>>());
+/// ```
+#[derive(Clone, Debug)]
+pub struct Sieve {
+    kept: [u32; CHUNK],
+    len: usize,
+}
+
+impl Default for Sieve {
+    fn default() -> Self {
+        Self { kept: [0; CHUNK], len: 0 }
+    }
+}
+
+impl Sieve {
+    /// Offers `k`, kept when `keep`; hands the kept candidates to `flush` once the buffer is
+    /// full.
+    #[inline]
+    pub fn offer(&mut self, k: u32, keep: bool, flush: impl FnOnce(&[u32])) {
+        // `len < CHUNK` here, so the mask only spares the bounds check.
+        self.kept[self.len & (CHUNK - 1)] = k;
+        self.len += usize::from(keep);
+        if self.len == CHUNK {
+            flush(&self.kept);
+            self.len = 0;
+        }
+    }
+
+    /// Hands the kept candidates not yet handed on to `flush`, and empties the buffer.
+    #[inline]
+    pub fn finish(&mut self, flush: impl FnOnce(&[u32])) {
+        flush(&self.kept[..self.len]);
+        self.len = 0;
+    }
+}
+
+/// Calls `f(k, positions[k])`, in the order of `candidates`, for every candidate `k` with
+/// `|p - positions[k]|^2 <= cut_sq` (the kept candidates of the plain loop, found without a
+/// branch per candidate).
+///
+/// ```
+/// use swarmfield::math::Vec3;
+/// use swarmfield::spatial::for_each_within_sq;
+/// let points = [Vec3::ZERO, Vec3::X, Vec3::X * 3.0, Vec3::Y * 0.5];
+/// let mut near = Vec::new();
+/// for_each_within_sq(Vec3::ZERO, 1.0, &[3, 2, 1], &points, |k, _| near.push(k));
+/// assert_eq!(near, [3, 1]);
+/// ```
+#[inline]
+pub fn for_each_within_sq(
+    p: Vec3,
+    cut_sq: Real,
+    candidates: &[u32],
+    positions: &[Vec3],
+    mut f: impl FnMut(usize, Vec3),
+) {
+    let mut kept = [0_u32; CHUNK];
+    for chunk in candidates.chunks(CHUNK) {
+        let mut n = 0;
+        for &k in chunk {
+            // `n` is at most the candidate's place in its chunk, so the mask only spares the
+            // bounds check.
+            kept[n & (CHUNK - 1)] = k;
+            n += usize::from(p.distance_squared(positions[k as usize]) <= cut_sq);
+        }
+        for &k in &kept[..n] {
+            f(k as usize, positions[k as usize]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::DroneRng;
+
+    #[test]
+    fn the_sieve_keeps_what_the_plain_loop_keeps_in_its_order() {
+        let mut rng = DroneRng::new(11, 0);
+        for n in [0, 1, 63, 64, 65, 200] {
+            let points: Vec<Vec3> =
+                (0..n).map(|_| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0).collect();
+            let candidates: Vec<u32> = (0..n as u32).rev().collect();
+            let p = Vec3::splat(2.0);
+            let plain: Vec<usize> =
+                candidates.iter().map(|&k| k as usize).filter(|&k| p.distance_squared(points[k]) <= 2.25).collect();
+            let mut sieved = Vec::new();
+            for_each_within_sq(p, 2.25, &candidates, &points, |k, q| {
+                assert_eq!(q, points[k]);
+                sieved.push(k);
+            });
+            assert_eq!(sieved, plain, "{n} candidates");
+            let mut kept = Vec::new();
+            let mut sieve = Sieve::default();
+            for &k in &candidates {
+                sieve.offer(k, p.distance_squared(points[k as usize]) <= 2.25, |c| {
+                    kept.extend(c.iter().map(|&k| k as usize))
+                });
+            }
+            sieve.finish(|c| kept.extend(c.iter().map(|&k| k as usize)));
+            assert_eq!(kept, plain, "{n} candidates offered");
+        }
+    }
+
+    #[test]
+    fn a_not_a_number_is_never_kept() {
+        let points = [Vec3::NAN, Vec3::ZERO];
+        let mut near = Vec::new();
+        for_each_within_sq(Vec3::ZERO, 1.0, &[0, 1], &points, |k, _| near.push(k));
+        assert_eq!(near, [1]);
+    }
+}
