@@ -8,7 +8,8 @@
 //! inequality), so each list is still a superset of the drones within `r` and the caller's
 //! exact test gives the all-pairs result. The check is one pass over the displacements; with
 //! `m = r / 4` and drones at `v_max` a rebuild happens every
-//! `m / (2 v_max dt)` steps. Memory: one list of about `K (1 + m / r)^3` indices per drone.
+//! `m / (2 v_max dt)` steps. Memory: about `K (1 + m / r)^3` indices per drone, the lists of
+//! each block of 256 drones flat in one buffer, and one end offset (4 bytes) per drone.
 
 use super::{DroneGrid, Sieve};
 use crate::math::{Real, Vec3};
@@ -17,14 +18,29 @@ use crate::math::{Real, Vec3};
 /// rebuilding the grid and visiting 27 cells per drone, and the same lists.
 const BRUTE_FORCE_MAX: usize = 32;
 
+/// Drones per block of lists: a block's lists lie one after the other in one buffer, and a
+/// rebuild fills each block in one task.
+const BLOCK: usize = 256;
+
+/// The lists of [`BLOCK`] consecutive drones, flat (compressed sparse rows).
+#[derive(Clone, Debug, Default)]
+struct Block {
+    /// Where each drone's list ends in `items` (it starts where the previous one's ends).
+    ends: Vec<u32>,
+    /// The lists, one after the other.
+    items: Vec<u32>,
+}
+
 /// Cached candidate neighbours of every drone.
 ///
-/// A rebuild reuses the lists' allocations. Below [`crate::planner::PARALLEL_MIN_DRONES`] drones
-/// (the serial step) it also gives every list room for as many drones as the longest list has
-/// ever held: once some drone has met the swarm's densest neighbourhood, a rebuild allocates
-/// nothing (a drone that flies into a crowd finds its list grown already). Larger swarms keep
-/// each list's own capacity, so memory stays proportional to the neighbours actually met (a
-/// million drones times the densest neighbourhood would not).
+/// The lists are flat: the lists of each block of 256 consecutive drones lie one after the
+/// other in one buffer, so a pass over the drones in index order reads them as one stream (a
+/// list per drone, each its own allocation, made every first read of a list a cache miss). A
+/// rebuild reuses the buffers. Below [`crate::planner::PARALLEL_MIN_DRONES`] drones (the serial
+/// step, one block) the first rebuild gives the block room for every pair of drones (at most
+/// 255 x 254 indices, about 250 KiB), so no later rebuild allocates, however the swarm
+/// crowds. Larger swarms keep each block's own capacity, so memory stays proportional to the
+/// neighbours actually met (a million drones times the densest neighbourhood would not).
 ///
 /// ```
 /// use swarmfield::spatial::NeighbourLists;
@@ -42,9 +58,7 @@ pub struct NeighbourLists {
     margin: Real,
     grid: DroneGrid,
     anchors: Vec<Vec3>,
-    lists: Vec<Vec<u32>>,
-    /// The length of the longest list ever built.
-    longest: usize,
+    blocks: Vec<Block>,
 }
 
 impl NeighbourLists {
@@ -52,14 +66,7 @@ impl NeighbourLists {
     /// than `margin / 2` since the last rebuild.
     #[must_use]
     pub fn new(radius: Real, margin: Real) -> Self {
-        Self {
-            radius,
-            margin,
-            grid: DroneGrid::new(radius + margin),
-            anchors: Vec::new(),
-            lists: Vec::new(),
-            longest: 0,
-        }
+        Self { radius, margin, grid: DroneGrid::new(radius + margin), anchors: Vec::new(), blocks: Vec::new() }
     }
 
     /// Brings the lists up to date for `positions`; returns whether they were rebuilt.
@@ -67,46 +74,53 @@ impl NeighbourLists {
         if self.is_fresh(positions) {
             return false;
         }
-        let small = positions.len() <= BRUTE_FORCE_MAX;
+        let n = positions.len();
+        let small = n <= BRUTE_FORCE_MAX;
         if !small {
             self.grid.rebuild(positions);
         }
         self.anchors.clear();
         self.anchors.extend_from_slice(positions);
-        self.lists.resize_with(positions.len(), Vec::new);
+        self.blocks.resize_with(n.div_ceil(BLOCK), Block::default);
         let reach = self.radius + self.margin;
         let reach_sq = reach * reach;
-        let serial = positions.len() < crate::planner::PARALLEL_MIN_DRONES;
-        let (grid, longest) = (&self.grid, if serial { self.longest } else { 0 });
-        let fill = |(i, list): (usize, &mut Vec<u32>)| {
-            let p = positions[i];
-            list.clear();
-            list.reserve(longest);
-            if small {
-                // Already in index order.
-                let near = |&(k, q): &(usize, &Vec3)| k != i && p.distance_squared(*q) <= reach_sq;
-                list.extend(positions.iter().enumerate().filter(near).map(|(k, _)| k as u32));
-                return;
+        let serial = n < crate::planner::PARALLEL_MIN_DRONES;
+        let (grid, room) = (&self.grid, if serial { n.saturating_sub(1) } else { 0 });
+        let fill = |(b, block): (usize, &mut Block)| {
+            let drones = b * BLOCK..(n.min((b + 1) * BLOCK));
+            block.ends.clear();
+            block.items.clear();
+            block.items.reserve(drones.len() * room);
+            let items = &mut block.items;
+            for i in drones {
+                let p = positions[i];
+                let start = items.len();
+                if small {
+                    // Already in index order.
+                    let near = |&(k, q): &(usize, &Vec3)| k != i && p.distance_squared(*q) <= reach_sq;
+                    items.extend(positions.iter().enumerate().filter(near).map(|(k, _)| k as u32));
+                } else {
+                    // About half the candidates of the 27 cells are kept: a sieve, not a branch.
+                    let mut sieve = Sieve::default();
+                    grid.for_each_candidate_within(p, reach, |k, q| {
+                        let keep = (k != i) & (p.distance_squared(q) <= reach_sq);
+                        sieve.offer(k as u32, keep, |kept| items.extend_from_slice(kept));
+                    });
+                    sieve.finish(|kept| items.extend_from_slice(kept));
+                    items[start..].sort_unstable();
+                }
+                block.ends.push(items.len() as u32);
             }
-            // About half the candidates of the 27 cells are kept: a sieve, not a branch.
-            let mut sieve = Sieve::default();
-            grid.for_each_candidate_within(p, reach, |k, q| {
-                let keep = (k != i) & (p.distance_squared(q) <= reach_sq);
-                sieve.offer(k as u32, keep, |kept| list.extend_from_slice(kept));
-            });
-            sieve.finish(|kept| list.extend_from_slice(kept));
-            list.sort_unstable();
         };
         #[cfg(feature = "parallel")]
-        if positions.len() >= crate::planner::PARALLEL_MIN_DRONES {
+        if !serial {
             use rayon::prelude::*;
-            self.lists.par_iter_mut().enumerate().with_min_len(64).for_each(fill);
+            self.blocks.par_iter_mut().enumerate().for_each(fill);
         } else {
-            self.lists.iter_mut().enumerate().for_each(fill);
+            self.blocks.iter_mut().enumerate().for_each(fill);
         }
         #[cfg(not(feature = "parallel"))]
-        self.lists.iter_mut().enumerate().for_each(fill);
-        self.longest = self.lists.iter().map(Vec::len).fold(self.longest, usize::max);
+        self.blocks.iter_mut().enumerate().for_each(fill);
         true
     }
 
@@ -139,7 +153,11 @@ impl NeighbourLists {
     /// and some farther. Empty before the first [`NeighbourLists::update`].
     #[must_use]
     pub fn candidates(&self, i: usize) -> &[u32] {
-        self.lists.get(i).map_or(&[], Vec::as_slice)
+        let (b, j) = (i / BLOCK, i % BLOCK);
+        let Some(Block { ends, items }) = self.blocks.get(b) else { return &[] };
+        let Some(&end) = ends.get(j) else { return &[] };
+        let start = if j == 0 { 0 } else { ends[j - 1] };
+        &items[start as usize..end as usize]
     }
 }
 
