@@ -65,7 +65,7 @@ use crate::math::{Real, Vec3};
 use crate::obstacle::{Obstacle, Obstacles};
 use crate::params::{DroneLimits, PlannerParams};
 use crate::scenario::Scenario;
-use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NeighbourLists, ObstacleIndex, SharedIndex};
+use crate::spatial::{IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, SharedIndex};
 use roster::Roster;
 use schedule::Schedule;
 use std::sync::Arc;
@@ -129,6 +129,12 @@ pub struct Planner {
     roster: Roster,
     /// What each drone carries from step to step.
     drones: Vec<DroneMemory>,
+    /// Each drone's cached obstacle candidates (beside `drones`, so that a borrower of the
+    /// indexes reads them as one slice).
+    near: Vec<NearList>,
+    /// The obstacle clearance the cached lists cover for a borrower, beyond what a step
+    /// gathers ([`Planner::lend_obstacle_lists`]; 0: none).
+    lent_reach: Real,
     events: Vec<EscapeEvent>,
     step: usize,
     index: IndexKind,
@@ -260,6 +266,8 @@ impl Planner {
             obstacle_index: obstacle_index(index, obstacles.static_obstacles()),
             lists: drone_lists(&params, roster.limits()),
             drones: (0..goals.len()).map(|i| roster.memory(i)).collect(),
+            near: vec![NearList::default(); goals.len()],
+            lent_reach: 0.0,
             interactions: Interactions::default(),
             filter_stats: FilterStats::default(),
             field: FieldParams::from_params(&params),
@@ -491,9 +499,10 @@ impl Planner {
             steps,
             reciprocal: self.params.reciprocal_rule(),
             follow,
+            lent_reach: self.lent_reach,
         };
-        ctx.command_all(&mut velocity_commands, &mut self.drones, &mut self.buffers);
-        let settled = ctx.settle(&mut velocity_commands, &mut self.drones, &mut self.buffers);
+        ctx.command_all(&mut velocity_commands, &mut self.drones, &mut self.near, &mut self.buffers);
+        let settled = ctx.settle(&mut velocity_commands, &mut self.drones, &mut self.near, &mut self.buffers);
         self.filter_stats.rounds += settled.rounds as u64;
         self.filter_stats.resolved += settled.resolved as u64;
         let tolerance = self.params.goal_tolerance;
@@ -694,17 +703,43 @@ impl Planner {
     /// with [`IndexKind::None`]); callers check [`NeighbourLists::covers`] before using the
     /// lists.
     pub(crate) fn shared_index(&self) -> Option<SharedIndex<'_>> {
-        matches!(self.index, IndexKind::Grid)
-            .then_some(SharedIndex { lists: &self.lists, obstacles: &self.obstacle_index })
+        matches!(self.index, IndexKind::Grid).then_some(SharedIndex {
+            lists: &self.lists,
+            obstacles: &self.obstacle_index,
+            near: &self.near,
+        })
+    }
+
+    /// From the next command on, each drone's cached obstacle list covers every obstacle
+    /// within clearance `reach` of the drone as well as what the step gathers, so a borrower
+    /// ([`Planner::shared_index`]) needs no list of its own. Outputs do not change: a list
+    /// is only a superset that the exact tests sift.
+    pub(crate) fn lend_obstacle_lists(&mut self, reach: Real) {
+        self.lent_reach = reach;
     }
 
     /// Brings the drone neighbour lists up to date for `positions` ahead of the next
     /// [`Planner::command`], which then finds them fresh for the same positions (the lists
     /// are the ones it would have built): a simulation's metrics share them from the start.
+    /// The drones' cached obstacle lists as well, at the radius the command queries.
     pub(crate) fn update_lists(&mut self, positions: &[Vec3]) {
-        if matches!(self.index, IndexKind::Grid) {
-            self.lists.update(positions);
+        if !matches!(self.index, IndexKind::Grid) {
+            return;
         }
+        self.lists.update(positions);
+        let (params, lent, index) = (&self.params, self.lent_reach, &self.obstacle_index);
+        let refresh = |((near, limits), &p): ((&mut NearList, &DroneLimits), &Vec3)| {
+            let radius = step::obstacle_list_radius(step::gather_reach(params, limits), lent, limits.safety_radius);
+            near.get(index, p, radius, NEAR_LIST_MARGIN * radius);
+        };
+        #[cfg(feature = "parallel")]
+        if positions.len() >= PARALLEL_MIN_DRONES {
+            use rayon::prelude::*;
+            let drones = self.near.par_iter_mut().zip(self.roster.limits()).zip(positions);
+            drones.with_min_len(64).for_each(refresh);
+            return;
+        }
+        self.near.iter_mut().zip(self.roster.limits()).zip(positions).for_each(refresh);
     }
 
     /// Replaces the obstacles seen from the next step on (moving obstacles: pass their current
@@ -737,7 +772,7 @@ impl Planner {
         let time = self.schedule.time_s;
         self.obstacles = Obstacles::new(obstacles);
         self.obstacle_index = obstacle_index(self.index, self.obstacles.static_obstacles());
-        self.drones.iter_mut().for_each(|d| d.near.clear());
+        self.near.iter_mut().for_each(NearList::clear);
         // A new world: the next command builds the guide again and replans every route.
         self.guide = None;
         // Obstacles with a motion move with the planner clock from here on.

@@ -12,6 +12,7 @@ use super::step::DroneMemory;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vec3};
 use crate::params::DroneLimits;
+use crate::spatial::NearList;
 
 /// The drones' ids and limits, in planner order.
 #[derive(Clone, Debug)]
@@ -119,6 +120,7 @@ impl Planner {
         self.roster.limits.push(limits);
         self.goals.push(goal);
         self.drones.push(memory);
+        self.near.push(NearList::default());
         self.lists = super::drone_lists(&self.params, self.roster.limits());
         Ok(())
     }
@@ -142,6 +144,7 @@ impl Planner {
         self.roster.limits.remove(i);
         self.goals.remove(i);
         self.drones.remove(i);
+        self.near.remove(i);
         self.lists = super::drone_lists(&self.params, self.roster.limits());
         Ok(())
     }

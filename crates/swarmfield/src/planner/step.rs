@@ -54,8 +54,6 @@ pub(super) struct SourceCounts {
 pub(super) struct DroneMemory {
     /// The stall detector and any escape in progress.
     pub(super) escape: EscapeMemory,
-    /// Cached obstacle candidates.
-    pub(super) near: NearList,
     /// Its sources in the last step.
     pub(super) sources: SourceCounts,
     /// Whether an escape started in the last step.
@@ -193,7 +191,6 @@ impl DroneMemory {
     pub(super) fn new(seed: u64, index: usize) -> Self {
         Self {
             escape: EscapeMemory::new(seed, index),
-            near: NearList::default(),
             sources: SourceCounts::default(),
             escape_started: false,
             filter: FilterMemory::default(),
@@ -247,6 +244,9 @@ pub(super) struct StepContext<'a> {
     pub(super) reciprocal: Option<ReciprocalRule>,
     /// The route following of `guided` (`None`: the field aims at the goal).
     pub(super) follow: Option<FollowContext<'a>>,
+    /// The obstacle clearance that each drone's cached obstacle list must cover beyond what
+    /// the step gathers, for a user that borrows the lists ([`crate::spatial::SharedIndex`]).
+    pub(super) lent_reach: Real,
 }
 
 /// What a step derives from one drone's limits.
@@ -310,6 +310,13 @@ pub(super) fn gather_reach(params: &PlannerParams, limits: &DroneLimits) -> Gath
     }
 }
 
+/// The radius of a drone's obstacle-list query: box distance <= surface distance, so every
+/// obstacle within clearance `reach.obstacles` of a drone of safety radius `r` has its box
+/// within `reach.obstacles + r`; the list covers a borrower's clearance `lent` as well.
+pub(super) fn obstacle_list_radius(reach: GatherReach, lent: Real, r: Real) -> Real {
+    reach.obstacles.max(lent) + r
+}
+
 impl Clone for StepBuffers {
     /// Buffers are only allocations: a clone starts with empty ones of its own.
     fn clone(&self) -> Self {
@@ -370,9 +377,7 @@ impl StepContext<'_> {
                 first_drone
             }
             Neighbours::Indexed { lists, obstacles } => {
-                // Box distance <= surface distance, so every clearance within reach is within
-                // reach + r_safe of the box.
-                let radius = reach.obstacles + field.safety_radius;
+                let radius = obstacle_list_radius(reach, self.lent_reach, field.safety_radius);
                 for &j in near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius) {
                     obstacle(j as usize, sources);
                 }
@@ -385,12 +390,18 @@ impl StepContext<'_> {
     }
 
     /// Runs drone `i`'s passes: its velocity command, with `memory` updated.
-    pub(super) fn drone_command(&self, i: usize, memory: &mut DroneMemory, scratch: &mut Scratch) -> Vec3 {
+    pub(super) fn drone_command(
+        &self,
+        i: usize,
+        memory: &mut DroneMemory,
+        near: &mut NearList,
+        scratch: &mut Scratch,
+    ) -> Vec3 {
         let p = self.positions[i];
         let setup = self.setup(i);
         let field = &setup.field;
         let sources = &mut scratch.sources;
-        let obstacle_sources = self.gather(i, &setup, &mut memory.near, sources);
+        let obstacle_sources = self.gather(i, &setup, near, sources);
         let goal = match &self.follow {
             None => self.goals[i],
             Some(follow) => {
@@ -529,13 +540,14 @@ impl StepContext<'_> {
     pub(super) fn resolve(
         &self,
         k: usize,
-        memory: &mut DroneMemory,
+        memory: &DroneMemory,
+        near: &mut NearList,
         scratch: &mut Scratch,
         results: &[Filtered],
     ) -> Filtered {
         let setup = self.setup(k);
         let Some(limits) = &setup.safety.map(|l| l.at(self.positions[k])) else { return results[k] };
-        let obstacle_sources = self.gather(k, &setup, &mut memory.near, &mut scratch.sources);
+        let obstacle_sources = self.gather(k, &setup, near, &mut scratch.sources);
         self.guidance(k, &scratch.sources[obstacle_sources..], &mut scratch.guidance);
         let barriers = self.barriers(k, &scratch.sources, obstacle_sources, Some(results), limits);
         let (desired, current) = (memory.filter.desired, self.velocities[k]);
@@ -548,6 +560,7 @@ impl StepContext<'_> {
         &self,
         commands: &mut [Vec3],
         drones: &mut [DroneMemory],
+        near: &mut [NearList],
         buffers: &mut StepBuffers,
     ) -> Settled {
         // Room for the whole swarm from the first step on: a strained round, however rare, then
@@ -568,7 +581,7 @@ impl StepContext<'_> {
                 Neighbours::AllPairs => out.extend(0..n),
                 Neighbours::Indexed { lists, .. } => out.extend(lists.candidates(i).iter().map(|&k| k as usize)),
             },
-            |k, res| self.resolve(k, &mut drones[k], scratch, res),
+            |k, res| self.resolve(k, &drones[k], &mut near[k], scratch, res),
         );
         for ((cmd, d), &r) in commands.iter_mut().zip(drones.iter_mut()).zip(results.iter()) {
             d.filter.result = r;
@@ -580,9 +593,16 @@ impl StepContext<'_> {
     /// Every drone's command into `commands`, its memory in `drones` updated: in parallel from
     /// [`PARALLEL_MIN_DRONES`] drones on (with the `parallel` feature, each task with scratch of
     /// its own), in index order below, in the scratch of `buffers`.
-    pub(super) fn command_all(&self, commands: &mut [Vec3], drones: &mut [DroneMemory], buffers: &mut StepBuffers) {
-        let work = |scratch: &mut Scratch, (i, (cmd, memory)): (usize, (&mut Vec3, &mut DroneMemory))| {
-            *cmd = self.drone_command(i, memory, scratch);
+    pub(super) fn command_all(
+        &self,
+        commands: &mut [Vec3],
+        drones: &mut [DroneMemory],
+        near: &mut [NearList],
+        buffers: &mut StepBuffers,
+    ) {
+        type Item<'m> = (usize, ((&'m mut Vec3, &'m mut DroneMemory), &'m mut NearList));
+        let work = |scratch: &mut Scratch, (i, ((cmd, memory), near)): Item<'_>| {
+            *cmd = self.drone_command(i, memory, near, scratch);
         };
         #[cfg(feature = "parallel")]
         if commands.len() >= PARALLEL_MIN_DRONES {
@@ -597,7 +617,8 @@ impl StepContext<'_> {
             // thread outside the pool, or one that found the lock taken, gets fresh scratch.
             // What a scratch held before never reaches a result (every pass clears it).
             let own = || rayon::current_thread_index().and_then(|t| workers.get(t)).and_then(|m| m.try_lock().ok());
-            commands.par_iter_mut().zip(drones.par_iter_mut()).enumerate().with_min_len(64).for_each_init(
+            let items = commands.par_iter_mut().zip(drones.par_iter_mut()).zip(near.par_iter_mut());
+            items.enumerate().with_min_len(64).for_each_init(
                 || (own(), Scratch::default()),
                 |(guard, fresh), item| match guard {
                     Some(scratch) => work(scratch, item),
@@ -607,6 +628,7 @@ impl StepContext<'_> {
             return;
         }
         let scratch = &mut buffers.scratch;
-        commands.iter_mut().zip(drones.iter_mut()).enumerate().for_each(|item| work(scratch, item));
+        let items = commands.iter_mut().zip(drones.iter_mut()).zip(near.iter_mut());
+        items.enumerate().for_each(|item| work(scratch, item));
     }
 }

@@ -201,6 +201,9 @@ struct StepInputs<'a> {
     obstacles: &'a [Obstacle],
     /// `None`: all pairs.
     index: Option<(&'a NeighbourLists, &'a ObstacleIndex)>,
+    /// A lender's per-drone obstacle lists over the same hierarchy (the planner's), read
+    /// where they cover the drone's reach.
+    lent_near: Option<&'a [NearList]>,
     safety_radius: Real,
     radii: Option<&'a [Real]>,
     goal_tolerance: Real,
@@ -285,7 +288,11 @@ impl StepInputs<'_> {
             }
             Some((_, obstacles)) => {
                 let radius = self.obstacle_reach + r_i;
-                let near = state.near.get(obstacles, old[i], radius, NEAR_LIST_MARGIN * radius);
+                let lent = self.lent_near.and_then(|near| near.get(i)?.covering(old[i], radius));
+                let near = match lent {
+                    Some(near) => near,
+                    None => state.near.get(obstacles, old[i], radius, NEAR_LIST_MARGIN * radius),
+                };
                 for &j in near {
                     let start = start_clearance(j as usize);
                     if start <= self.obstacle_reach {
@@ -399,6 +406,12 @@ impl MetricsAccumulator {
             obstacle_index: IndexedObstacles::Unbuilt,
             step_lengths: Vec::new(),
         }
+    }
+
+    /// The obstacle clearance within which a drone's obstacles are measured,
+    /// `rho0 + v_max dt` (world units).
+    pub(crate) fn obstacle_reach(&self) -> Real {
+        self.obstacle_reach
     }
 
     /// The same metrics with pairs in reach found by `index` (identical results either way).
@@ -565,6 +578,7 @@ impl MetricsAccumulator {
             goals,
             obstacles,
             index,
+            lent_near: index.and(shared).map(|s| s.near),
             safety_radius: self.safety_radius,
             radii: self.radii.as_deref(),
             goal_tolerance: self.goal_tolerance,

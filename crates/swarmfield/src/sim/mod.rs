@@ -139,7 +139,9 @@ impl Simulation {
             .with_index(options.index)
             .with_radii(planner.limits().iter().map(|l| l.safety_radius).collect());
         // The metrics share the planner's indexes: its lists, brought up to date at the starts
-        // (which its first command finds fresh), and its obstacle hierarchy.
+        // (which its first command finds fresh), its obstacle hierarchy, and each drone's
+        // cached obstacle list, made to cover the metrics' reach too.
+        planner.lend_obstacle_lists(metrics.obstacle_reach());
         planner.update_lists(&positions);
         metrics.observe_start_sharing(&positions, planner.goals(), planner.obstacles(), planner.shared_index());
         metrics.observe_moving(&positions, &positions, 0.0, 0.0, planner.moving_obstacles());

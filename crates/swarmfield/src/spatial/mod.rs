@@ -40,6 +40,9 @@ pub(crate) struct SharedIndex<'a> {
     pub(crate) lists: &'a NeighbourLists,
     /// The hierarchy over the static obstacles.
     pub(crate) obstacles: &'a ObstacleIndex,
+    /// Each drone's cached obstacle list, as the latest step left it (the user checks
+    /// [`NearList::covering`] before using one).
+    pub(crate) near: &'a [NearList],
 }
 
 /// Margin of the cached lists ([`NearList`], [`NeighbourLists`]) as a fraction of the query

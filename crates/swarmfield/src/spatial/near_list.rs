@@ -27,6 +27,8 @@ use crate::math::{Real, Vec3};
 #[derive(Clone, Debug, Default)]
 pub struct NearList {
     anchor: Option<Vec3>,
+    /// The radius of the query at the anchor (the caller's radius plus the margin).
+    reach: Real,
     items: Vec<u32>,
 }
 
@@ -40,13 +42,82 @@ impl NearList {
             index.for_each_within(p, radius + margin, |j| self.items.push(j as u32));
             self.items.sort_unstable();
             self.anchor = Some(p);
+            self.reach = radius + margin;
         }
         &self.items
+    }
+
+    /// The list as it is, when it holds every obstacle whose box is within `radius` of `p`
+    /// (by the triangle inequality: `radius` plus the distance from `p` to the anchor is
+    /// within the radius queried there, with a relative margin far above rounding), sorted by
+    /// index; `None` otherwise. For a reader of another user's lists.
+    ///
+    /// ```
+    /// use swarmfield::spatial::{NearList, ObstacleIndex};
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// let s = Shape::Sphere(Sphere { center: Vec3::new(4.0, 0.0, 0.0), radius: 1.0 });
+    /// let index = ObstacleIndex::new([(0, s.aabb())]);
+    /// let mut near = NearList::default();
+    /// assert_eq!(near.covering(Vec3::ZERO, 1.0), None);
+    /// near.get(&index, Vec3::ZERO, 3.0, 0.5);
+    /// assert_eq!(near.covering(Vec3::new(0.2, 0.0, 0.0), 3.2), Some(&[0][..]));
+    /// assert_eq!(near.covering(Vec3::new(0.2, 0.0, 0.0), 3.4), None);
+    /// ```
+    #[must_use]
+    pub fn covering(&self, p: Vec3, radius: Real) -> Option<&[u32]> {
+        let anchor = self.anchor?;
+        (radius + anchor.distance(p) <= self.reach * (1.0 - 1e-9)).then_some(&self.items)
     }
 
     /// Forgets the list (the next [`NearList::get`] queries the index).
     pub fn clear(&mut self) {
         self.anchor = None;
         self.items.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Aabb;
+    use crate::rng::DroneRng;
+
+    /// Whenever a list says it covers a query, it holds every box within the query's radius
+    /// (brute force), near and at the edge of its reach.
+    #[test]
+    fn a_covering_list_holds_every_box_within_the_query() {
+        let mut rng = DroneRng::new(5, 0);
+        let mut point = |scale: Real| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * scale;
+        let boxes: Vec<Aabb> = (0..400)
+            .map(|_| {
+                let c = point(20.0);
+                let h = point(1.0);
+                Aabb { min: c - h, max: c + h }
+            })
+            .collect();
+        let index = ObstacleIndex::new(boxes.iter().copied().enumerate());
+        let (mut covered, mut refused) = (0, 0);
+        for _ in 0..300 {
+            let anchor = point(20.0);
+            let mut near = NearList::default();
+            near.get(&index, anchor, 3.0, 0.75);
+            for _ in 0..20 {
+                let p = anchor + (point(2.0) - Vec3::splat(1.0));
+                let radius = 2.0 + point(2.0).x;
+                match near.covering(p, radius) {
+                    Some(items) => {
+                        covered += 1;
+                        for (j, b) in boxes.iter().enumerate() {
+                            if b.distance_to_point(p) <= radius {
+                                assert!(items.binary_search(&(j as u32)).is_ok(), "box {j} missing");
+                            }
+                        }
+                    }
+                    None => refused += 1,
+                }
+            }
+        }
+        assert!(covered > 500 && refused > 500, "{covered} covered, {refused} refused");
     }
 }
