@@ -57,6 +57,7 @@ pub use step::PARALLEL_MIN_DRONES;
 pub use tracked::TrackedObstacle;
 
 use crate::error::{Error, Result};
+use crate::escape::StallWindows;
 use crate::field::FieldParams;
 use crate::formation::Formation;
 use crate::geometry::Shape;
@@ -132,6 +133,8 @@ pub struct Planner {
     /// Each drone's cached obstacle candidates (beside `drones`, so that a borrower of the
     /// indexes reads them as one slice).
     near: Vec<NearList>,
+    /// The drones' stall windows, kept together by blocks of drones.
+    windows: StallWindows,
     /// The obstacle clearance the cached lists cover for a borrower, beyond what a step
     /// gathers ([`Planner::lend_obstacle_lists`]; 0: none).
     lent_reach: Real,
@@ -267,6 +270,7 @@ impl Planner {
             lists: drone_lists(&params, roster.limits()),
             drones: (0..goals.len()).map(|i| roster.memory(i)).collect(),
             near: vec![NearList::default(); goals.len()],
+            windows: StallWindows::new(goals.len()),
             lent_reach: 0.0,
             interactions: Interactions::default(),
             filter_stats: FilterStats::default(),
@@ -500,8 +504,10 @@ impl Planner {
             reciprocal: self.params.reciprocal_rule(),
             follow,
             lent_reach: self.lent_reach,
+            call: self.step as u64,
         };
-        ctx.command_all(&mut velocity_commands, &mut self.drones, &mut self.near, &mut self.buffers);
+        let windows = &mut self.windows.blocks;
+        ctx.command_all(&mut velocity_commands, &mut self.drones, &mut self.near, windows, &mut self.buffers);
         let settled = ctx.settle(&mut velocity_commands, &mut self.drones, &mut self.near, &mut self.buffers);
         self.filter_stats.rounds += settled.rounds as u64;
         self.filter_stats.resolved += settled.resolved as u64;

@@ -121,6 +121,7 @@ impl Planner {
         self.goals.push(goal);
         self.drones.push(memory);
         self.near.push(NearList::default());
+        self.windows.push_drone();
         self.lists = super::drone_lists(&self.params, self.roster.limits());
         Ok(())
     }
@@ -145,6 +146,7 @@ impl Planner {
         self.goals.remove(i);
         self.drones.remove(i);
         self.near.remove(i);
+        self.windows.remove_drone(i);
         self.lists = super::drone_lists(&self.params, self.roster.limits());
         Ok(())
     }

@@ -24,7 +24,7 @@
 //! identical results. After them, the neighbours of drones whose filter found no safe command
 //! filter again ([`StepContext::resolve`], driven by [`crate::safety::settle_strained`]).
 
-use crate::escape::EscapeMemory;
+use crate::escape::{EscapeMemory, LANES, WindowBlock};
 use crate::field::{FieldParams, RepulsiveSource};
 use crate::guide::{FollowContext, Follower};
 use crate::kinematics::Kinematics;
@@ -247,6 +247,8 @@ pub(super) struct StepContext<'a> {
     /// The obstacle clearance that each drone's cached obstacle list must cover beyond what
     /// the step gathers, for a user that borrows the lists ([`crate::spatial::SharedIndex`]).
     pub(super) lent_reach: Real,
+    /// The planner's command count (places the stall windows' samples, [`WindowBlock`]).
+    pub(super) call: u64,
 }
 
 /// What a step derives from one drone's limits.
@@ -395,6 +397,7 @@ impl StepContext<'_> {
         i: usize,
         memory: &mut DroneMemory,
         near: &mut NearList,
+        (window, lane): (&mut WindowBlock, usize),
         scratch: &mut Scratch,
     ) -> Vec3 {
         let p = self.positions[i];
@@ -443,8 +446,10 @@ impl StepContext<'_> {
             } else {
                 StallParams { goal_distance: 0.0, ..self.params.stall }
             };
+            let free_step = free_speed * k.dt;
+            let (steps, escape) = (self.steps, &self.params.escape);
             let (push, started) =
-                memory.escape.update(p, goal, free_speed * k.dt, self.steps, &stall, &self.params.escape, surfaces);
+                memory.escape.update_in(window, lane, self.call, p, goal, free_step, steps, &stall, escape, surfaces);
             force += push;
             memory.escape_started = started;
             if started && self.follow.is_some() {
@@ -598,11 +603,16 @@ impl StepContext<'_> {
         commands: &mut [Vec3],
         drones: &mut [DroneMemory],
         near: &mut [NearList],
+        windows: &mut [WindowBlock],
         buffers: &mut StepBuffers,
     ) {
-        type Item<'m> = (usize, ((&'m mut Vec3, &'m mut DroneMemory), &'m mut NearList));
-        let work = |scratch: &mut Scratch, (i, ((cmd, memory), near)): Item<'_>| {
-            *cmd = self.drone_command(i, memory, near, scratch);
+        // A block of `LANES` drones at a time, with the block of their stall windows.
+        type Block<'m> = (usize, (((&'m mut [Vec3], &'m mut [DroneMemory]), &'m mut [NearList]), &'m mut WindowBlock));
+        let block = |scratch: &mut Scratch, (b, (((commands, drones), near), window)): Block<'_>| {
+            let drones = commands.iter_mut().zip(drones.iter_mut()).zip(near.iter_mut());
+            for (lane, ((cmd, memory), near)) in drones.enumerate() {
+                *cmd = self.drone_command(b * LANES + lane, memory, near, (&mut *window, lane), scratch);
+            }
         };
         #[cfg(feature = "parallel")]
         if commands.len() >= PARALLEL_MIN_DRONES {
@@ -617,18 +627,20 @@ impl StepContext<'_> {
             // thread outside the pool, or one that found the lock taken, gets fresh scratch.
             // What a scratch held before never reaches a result (every pass clears it).
             let own = || rayon::current_thread_index().and_then(|t| workers.get(t)).and_then(|m| m.try_lock().ok());
-            let items = commands.par_iter_mut().zip(drones.par_iter_mut()).zip(near.par_iter_mut());
-            items.enumerate().with_min_len(64).for_each_init(
+            let blocks = commands.par_chunks_mut(LANES).zip(drones.par_chunks_mut(LANES));
+            let blocks = blocks.zip(near.par_chunks_mut(LANES)).zip(windows.par_iter_mut());
+            blocks.enumerate().for_each_init(
                 || (own(), Scratch::default()),
                 |(guard, fresh), item| match guard {
-                    Some(scratch) => work(scratch, item),
-                    None => work(fresh, item),
+                    Some(scratch) => block(scratch, item),
+                    None => block(fresh, item),
                 },
             );
             return;
         }
         let scratch = &mut buffers.scratch;
-        let items = commands.iter_mut().zip(drones.iter_mut()).zip(near.iter_mut());
-        items.enumerate().for_each(|item| work(scratch, item));
+        let blocks = commands.chunks_mut(LANES).zip(drones.chunks_mut(LANES));
+        let blocks = blocks.zip(near.chunks_mut(LANES)).zip(windows.iter_mut());
+        blocks.enumerate().for_each(|item| block(scratch, item));
     }
 }

@@ -30,6 +30,7 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
         reciprocal: planner.params.reciprocal_rule(),
         follow: None,
         lent_reach: 0.0,
+        call: 0,
     };
     let oracle = ctx(Neighbours::AllPairs);
     let indexed = ctx(Neighbours::Indexed { lists: &lists, obstacles: &planner.obstacle_index });

@@ -47,10 +47,15 @@
 //! is dropped). When nothing is left (`n = -m'`), `n` becomes `g x m / |g x m|`, orthogonal to both.
 //! The random draw is the same, so a scene without surfaces escapes exactly as before.
 
+mod window;
+
+pub(crate) use window::StallWindows;
+pub use window::{LANES, WindowBlock};
+
 use crate::math::{Real, Vec3, unit_or};
 use crate::params::{EscapeParams, StallParams};
 use crate::rng::DroneRng;
-use std::collections::VecDeque;
+use window::Sample;
 
 /// An escape manoeuvre in progress.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,20 +77,15 @@ pub enum StallKind {
     Window,
 }
 
-/// One sample of the stagnation window.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Sample {
-    position: Vec3,
-    rho_g: Real,
-    /// The detector's clock when it was taken (steps of `dt`).
-    at: Real,
-}
-
 /// Per-drone detector and escape state.
 #[derive(Clone, Debug)]
 pub struct EscapeMemory {
-    /// Window samples, oldest first, at least one step of `dt` apart.
-    history: VecDeque<Sample>,
+    /// Its own window (for [`EscapeMemory::update`]; a planner keeps its drones' windows
+    /// together, [`EscapeMemory::update_in`]), made on first use. Samples are oldest first,
+    /// at least one step of `dt` apart.
+    own: Option<Box<WindowBlock>>,
+    /// Whether the window must be emptied at the next update ([`EscapeMemory::restart`]).
+    window_stale: bool,
     /// The position at the previous update (the short-step test's step starts there).
     last: Option<Vec3>,
     /// Time of the current run of short steps (steps of `dt`).
@@ -104,7 +104,8 @@ impl EscapeMemory {
     #[must_use]
     pub fn new(seed: u64, index: usize) -> Self {
         Self {
-            history: VecDeque::new(),
+            own: None,
+            window_stale: false,
             last: None,
             short_steps: 0.0,
             clock: 0.0,
@@ -130,10 +131,11 @@ impl EscapeMemory {
     pub fn restart(&mut self) {
         self.active = None;
         self.forget();
+        self.window_stale = true;
     }
 
+    /// Forgets the short steps (the window is emptied by the caller, or at the next update).
     fn forget(&mut self) {
-        self.history.clear();
         self.last = None;
         self.short_steps = 0.0;
     }
@@ -156,6 +158,33 @@ impl EscapeMemory {
         escape: &EscapeParams,
         surfaces: impl IntoIterator<Item = Vec3>,
     ) -> (Vec3, bool) {
+        let mut own = self.own.take().unwrap_or_else(|| Box::new(WindowBlock::new(1)));
+        let out = self.update_in(&mut own, 0, 0, position, goal, free_step, steps, stall, escape, surfaces);
+        self.own = Some(own);
+        out
+    }
+
+    /// [`EscapeMemory::update`] with the window kept in lane `lane` of `block` (a swarm's
+    /// windows, kept together so that a step walks them in order, [`WindowBlock`]); `call`
+    /// counts the swarm's updates and only places the samples. The same updates give the same
+    /// results whatever the block, the lane and the calls.
+    #[expect(clippy::too_many_arguments, reason = "update's inputs and the window's place")]
+    pub fn update_in(
+        &mut self,
+        block: &mut WindowBlock,
+        lane: usize,
+        call: u64,
+        position: Vec3,
+        goal: Vec3,
+        free_step: Real,
+        steps: Real,
+        stall: &StallParams,
+        escape: &EscapeParams,
+        surfaces: impl IntoIterator<Item = Vec3>,
+    ) -> (Vec3, bool) {
+        if std::mem::take(&mut self.window_stale) {
+            block.clear(lane);
+        }
         let rho_g = position.distance(goal);
         self.clock += steps;
         if let Some(active) = &mut self.active {
@@ -165,6 +194,7 @@ impl EscapeMemory {
             }
             self.active = None;
             self.forget();
+            block.clear(lane);
         }
         if let Some(last) = self.last {
             let step = position.distance(last);
@@ -176,22 +206,17 @@ impl EscapeMemory {
         }
         self.last = Some(position);
         // The window holds `window_steps + 1` samples at the nominal rate, one more between the
-        // push and the pop below. It grows by doubling, as a deque does, but its last growth
-        // stops at exactly that size: `(window_steps + 2) x 40` bytes per drone, and no more
-        // than a deque holds in a short run.
-        let full = stall.window_steps + 2;
-        let (len, capacity) = (self.history.len(), self.history.capacity());
-        if len == capacity && capacity < full {
-            self.history.reserve_exact((2 * capacity).clamp(4, full) - len);
-        }
-        if self.history.back().is_none_or(|s| self.clock - s.at >= 1.0) {
-            self.history.push_back(Sample { position, rho_g, at: self.clock });
+        // push and the pop below: `(window_steps + 2) x 40` bytes per drone once full.
+        if block.back(lane).is_none_or(|s| self.clock - s.at >= 1.0) {
+            block.push(lane, Sample { position, rho_g, at: self.clock }, call, stall.window_steps + 2);
         }
         let window = stall.window_steps as Real;
-        while self.history.len() > 1 && self.history.get(1).is_some_and(|s| self.clock - s.at >= window) {
-            self.history.pop_front();
+        while block.len(lane) > 1 && block.get(lane, 1).is_some_and(|s| self.clock - s.at >= window) {
+            block.pop_front(lane);
         }
-        if rho_g <= stall.goal_distance || self.stall_kind(position, rho_g, free_step, stall).is_none() {
+        if rho_g <= stall.goal_distance
+            || self.stall_kind(block.get(lane, 0), position, rho_g, free_step, stall).is_none()
+        {
             return (Vec3::ZERO, false);
         }
         let to_goal = unit_or(goal - position, Vec3::X);
@@ -201,11 +226,18 @@ impl EscapeMemory {
         (direction * escape.gain, true)
     }
 
-    fn stall_kind(&self, position: Vec3, rho_g: Real, free_step: Real, stall: &StallParams) -> Option<StallKind> {
+    fn stall_kind(
+        &self,
+        oldest: Option<&Sample>,
+        position: Vec3,
+        rho_g: Real,
+        free_step: Real,
+        stall: &StallParams,
+    ) -> Option<StallKind> {
         if self.short_steps >= stall.step_count as Real {
             return Some(StallKind::ShortSteps);
         }
-        let old = self.history.front()?;
+        let old = oldest?;
         let age = self.clock - old.at;
         let free_flight = free_step * age;
         if age >= stall.window_steps as Real
