@@ -92,6 +92,27 @@ impl FieldParams {
         RepulsiveSource { clearance: d.distance - self.safety_radius, normal: d.normal, gain: self.obstacle_gain }
     }
 
+    /// [`FieldParams::obstacle_source`], bit for bit, when its clearance is within `reach`;
+    /// `None` otherwise (without forming a sphere's normal, [`Shape::distance_if`]).
+    ///
+    /// ```
+    /// use swarmfield::PlannerParams;
+    /// use swarmfield::field::FieldParams;
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// let f = FieldParams::from_params(&PlannerParams::default());
+    /// let s = Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 });
+    /// let p = Vec3::new(2.5, 0.0, 0.0);
+    /// assert_eq!(f.obstacle_source_within(&s, p, 3.0), Some(f.obstacle_source(&s, p)));
+    /// assert_eq!(f.obstacle_source_within(&s, p, 0.5), None);
+    /// ```
+    #[must_use]
+    pub fn obstacle_source_within(&self, shape: &Shape, p: Vec3, reach: Real) -> Option<RepulsiveSource> {
+        let r = self.safety_radius;
+        let d = shape.distance_if(p, |distance| distance - r <= reach)?;
+        Some(RepulsiveSource { clearance: d.distance - r, normal: d.normal, gain: self.obstacle_gain })
+    }
+
     /// The repulsive source drone `k` at `p_k` presents to drone `i` at `p_i`, both of the
     /// safety radius of these parameters.
     ///

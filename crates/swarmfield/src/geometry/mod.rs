@@ -96,6 +96,26 @@ impl Shape {
         }
     }
 
+    /// [`Shape::distance`], bit for bit, when its signed distance passes `keep`; `None`
+    /// otherwise. A sphere forms its normal (a division) only when the distance is kept: most
+    /// candidates of a drone's cached obstacle list are out of reach.
+    ///
+    /// ```
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// let s = Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 });
+    /// let p = Vec3::new(3.0, 0.4, -0.2);
+    /// assert_eq!(s.distance_if(p, |d| d < 5.0), Some(s.distance(p)));
+    /// assert_eq!(s.distance_if(p, |d| d < 1.0), None);
+    /// ```
+    #[must_use]
+    pub fn distance_if(&self, p: Vec3, keep: impl FnOnce(Real) -> bool) -> Option<SurfaceDistance> {
+        match self {
+            Self::Sphere(s) => keep(self.signed_distance(p)).then(|| s.distance(p)),
+            _ => Some(self.distance(p)).filter(|d| keep(d.distance)),
+        }
+    }
+
     /// Exact minimum signed distance from the segment `a`-`b` to the surface.
     ///
     /// ```

@@ -86,6 +86,9 @@ proptest! {
         let step = extent.max_element() / 60.0 * 2.0;
         prop_assert!(d.distance.is_finite() && d.normal.is_finite());
         prop_assert_eq!(shape.signed_distance(p).to_bits(), d.distance.to_bits());
+        // The kept distance is the full one, bit for bit, and the test sees that distance.
+        let cut = d.distance + 0.5 - y.abs() / 6.0;
+        prop_assert_eq!(shape.distance_if(p, |t| t <= cut), (d.distance <= cut).then_some(d));
         prop_assert!((d.normal.length() - 1.0).abs() < 1e-9);
         prop_assert!((d.distance.abs() - brute).abs() <= step, "d {} brute {}", d.distance, brute);
         // The foot point p - d n lies on the surface.

@@ -351,8 +351,7 @@ impl StepContext<'_> {
         let (reach, field) = (setup.reach, &setup.field);
         sources.clear();
         let obstacle = |j: usize, sources: &mut Sources| {
-            let s = field.obstacle_source(&self.obstacles[j].shape, p);
-            if s.clearance <= reach.obstacles {
+            if let Some(s) = field.obstacle_source_within(&self.obstacles[j].shape, p, reach.obstacles) {
                 sources.push((j as u32, s));
             }
         };
