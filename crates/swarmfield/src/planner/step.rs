@@ -35,7 +35,7 @@ use crate::safety::{
     Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, SettleBuffers, Settled, filter_with_guidance,
     settle_strained_in,
 };
-use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, for_each_within_sq};
+use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, for_each_kept, for_each_within_sq};
 
 /// Below this many drones a step runs on the calling thread (rayon's overhead would dominate).
 pub const PARALLEL_MIN_DRONES: usize = 256;
@@ -379,9 +379,14 @@ impl StepContext<'_> {
             }
             Neighbours::Indexed { lists, obstacles } => {
                 let radius = obstacle_list_radius(reach, self.lent_reach, field.safety_radius);
-                for &j in near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius) {
-                    obstacle(j as usize, sources);
-                }
+                // About half the cached obstacles are beyond the reach: they are sifted on the
+                // clearance alone, without a branch, and the kept ones take their full source
+                // (the same clearance, bit for bit, and its normal).
+                let shape = |j: u32| &self.obstacles[j as usize].shape;
+                let clearance = |j: u32| shape(j).signed_distance(p) - field.safety_radius;
+                let within = |c: Real| c <= reach.obstacles;
+                let near = near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius);
+                for_each_kept(near, clearance, within, |j, _| sources.push((j, field.obstacle_source(shape(j), p))));
                 let first_drone = sources.len();
                 // The lists hold no drone itself; the cut is tested without a branch.
                 for_each_within_sq(p, cut_sq, lists.candidates(i), self.positions, |k, q| source(k, q, sources));

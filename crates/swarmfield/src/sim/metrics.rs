@@ -42,7 +42,8 @@ use crate::params::{DroneLimits, PlannerParams};
 #[cfg(feature = "parallel")]
 use crate::planner::PARALLEL_MIN_DRONES;
 use crate::spatial::{
-    IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, SharedIndex, for_each_within_sq,
+    IndexKind, NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, SharedIndex, for_each_kept,
+    for_each_within_sq,
 };
 
 /// Displacements shorter than this (world units) do not count for reversals.
@@ -293,12 +294,9 @@ impl StepInputs<'_> {
                     Some(near) => near,
                     None => state.near.get(obstacles, old[i], radius, NEAR_LIST_MARGIN * radius),
                 };
-                for &j in near {
-                    let start = start_clearance(j as usize);
-                    if start <= self.obstacle_reach {
-                        observe_obstacle(j, start);
-                    }
-                }
+                // About half the cached obstacles are beyond the reach: a sieve, not a branch.
+                let start = |j: u32| start_clearance(j as usize);
+                for_each_kept(near, start, |start| start <= self.obstacle_reach, observe_obstacle);
             }
         }
 

@@ -93,6 +93,38 @@ pub fn for_each_within_sq(
     }
 }
 
+/// Calls `f(j, value(j))`, in the order of `candidates`, for every candidate `j` whose value
+/// passes `keep` (the kept candidates of the plain loop, each value computed once, found
+/// without a branch per candidate).
+///
+/// ```
+/// use swarmfield::spatial::for_each_kept;
+/// let mut kept = Vec::new();
+/// for_each_kept(&[4, 1, 7, 2], |j| f64::from(j) * 0.5, |v| v <= 2.0, |j, v| kept.push((j, v)));
+/// assert_eq!(kept, [(4, 2.0), (1, 0.5), (2, 1.0)]);
+/// ```
+#[inline]
+pub fn for_each_kept(
+    candidates: &[u32],
+    mut value: impl FnMut(u32) -> Real,
+    keep: impl Fn(Real) -> bool,
+    mut f: impl FnMut(u32, Real),
+) {
+    let mut kept = [(0_u32, 0.0); CHUNK];
+    for chunk in candidates.chunks(CHUNK) {
+        let mut n = 0;
+        for &j in chunk {
+            let v = value(j);
+            // As in `for_each_within_sq`: the mask only spares the bounds check.
+            kept[n & (CHUNK - 1)] = (j, v);
+            n += usize::from(keep(v));
+        }
+        for &(j, v) in &kept[..n] {
+            f(j, v);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,6 +155,18 @@ mod tests {
             }
             sieve.finish(|c| kept.extend(c.iter().map(|&k| k as usize)));
             assert_eq!(kept, plain, "{n} candidates offered");
+            let mut valued = Vec::new();
+            let distance_sq = |k: u32| p.distance_squared(points[k as usize]);
+            for_each_kept(
+                &candidates,
+                distance_sq,
+                |d| d <= 2.25,
+                |k, d| {
+                    assert_eq!(d, distance_sq(k));
+                    valued.push(k as usize);
+                },
+            );
+            assert_eq!(valued, plain, "{n} candidates valued");
         }
     }
 
