@@ -2,8 +2,8 @@
 //!
 //! A neighbour list holds about twice the drones that a step keeps (its radius has a margin,
 //! and a cube of candidates rounds a ball of reach), and which ones are kept is close to a coin
-//! toss, so a branch on the distance test is mispredicted about once in three candidates, each
-//! time costing more than the test. A sieve writes every candidate into a small buffer on the
+//! toss, so a branch on the distance test is often mispredicted, each time costing more than
+//! the test (docs/PERFORMANCE.md, issue 14's fifth pass, has the gain). A sieve writes every candidate into a small buffer on the
 //! stack and advances the buffer's length by the test's outcome (0 or 1), then hands the kept
 //! ones on in their order. The candidates kept, and their order, are those of the plain loop.
 
