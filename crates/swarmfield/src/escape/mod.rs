@@ -49,8 +49,7 @@
 
 mod window;
 
-pub(crate) use window::StallWindows;
-pub use window::{LANES, WindowBlock};
+pub(crate) use window::{LANES, StallWindows, WindowBlock};
 
 use crate::math::{Real, Vec3, unit_or};
 use crate::params::{EscapeParams, StallParams};
@@ -169,7 +168,7 @@ impl EscapeMemory {
     /// counts the swarm's updates and only places the samples. The same updates give the same
     /// results whatever the block, the lane and the calls.
     #[expect(clippy::too_many_arguments, reason = "update's inputs and the window's place")]
-    pub fn update_in(
+    pub(crate) fn update_in(
         &mut self,
         block: &mut WindowBlock,
         lane: usize,

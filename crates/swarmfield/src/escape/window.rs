@@ -19,7 +19,7 @@
 use crate::math::{Real, Vec3};
 
 /// Drones per block of a swarm's windows.
-pub const LANES: usize = 64;
+pub(crate) const LANES: usize = 64;
 
 /// One sample of the stagnation window.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -39,15 +39,8 @@ struct Ring {
 }
 
 /// The windows of up to [`LANES`] drones (a swarm's block), or of one (a detector's own).
-///
-/// ```
-/// use swarmfield::escape::WindowBlock;
-/// // Blocks are made by the planner; an empty one holds no sample.
-/// let block = WindowBlock::default();
-/// assert_eq!(block.lanes(), 0);
-/// ```
 #[derive(Clone, Debug, Default)]
-pub struct WindowBlock {
+pub(crate) struct WindowBlock {
     /// Slots per ring.
     capacity: usize,
     /// Slot-major samples: slot `s` of lane `l` at `s * rings.len() + l`.
@@ -62,8 +55,7 @@ impl WindowBlock {
     }
 
     /// The number of drones (lanes) of the block.
-    #[must_use]
-    pub fn lanes(&self) -> usize {
+    pub(crate) fn lanes(&self) -> usize {
         self.rings.len()
     }
 

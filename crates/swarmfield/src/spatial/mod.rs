@@ -27,7 +27,7 @@ pub use drone_grid::DroneGrid;
 pub use near_list::NearList;
 pub use neighbour_lists::NeighbourLists;
 pub use obstacle_index::ObstacleIndex;
-pub use sieve::{Sieve, for_each_kept, for_each_within_sq};
+pub(crate) use sieve::{Sieve, for_each_kept, for_each_within_sq};
 
 use crate::math::Real;
 

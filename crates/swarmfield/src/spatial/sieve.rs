@@ -13,19 +13,8 @@ use crate::math::{Real, Vec3};
 const CHUNK: usize = 64;
 
 /// A buffer of kept candidates (see the module docs).
-///
-/// ```
-/// use swarmfield::spatial::Sieve;
-/// let mut kept = Vec::new();
-/// let mut sieve = Sieve::default();
-/// for k in 0..200_u32 {
-///     sieve.offer(k, k % 3 == 0, |chunk| kept.extend_from_slice(chunk));
-/// }
-/// sieve.finish(|chunk| kept.extend_from_slice(chunk));
-/// assert_eq!(kept, (0..200).filter(|k| k % 3 == 0).collect::<Vec<u32>>());
-/// ```
 #[derive(Clone, Debug)]
-pub struct Sieve {
+pub(crate) struct Sieve {
     kept: [u32; CHUNK],
     len: usize,
 }
@@ -40,7 +29,7 @@ impl Sieve {
     /// Offers `k`, kept when `keep`; hands the kept candidates to `flush` once the buffer is
     /// full.
     #[inline]
-    pub fn offer(&mut self, k: u32, keep: bool, flush: impl FnOnce(&[u32])) {
+    pub(crate) fn offer(&mut self, k: u32, keep: bool, flush: impl FnOnce(&[u32])) {
         // `len < CHUNK` here, so the mask only spares the bounds check.
         self.kept[self.len & (CHUNK - 1)] = k;
         self.len += usize::from(keep);
@@ -52,7 +41,7 @@ impl Sieve {
 
     /// Hands the kept candidates not yet handed on to `flush`, and empties the buffer.
     #[inline]
-    pub fn finish(&mut self, flush: impl FnOnce(&[u32])) {
+    pub(crate) fn finish(&mut self, flush: impl FnOnce(&[u32])) {
         flush(&self.kept[..self.len]);
         self.len = 0;
     }
@@ -61,17 +50,8 @@ impl Sieve {
 /// Calls `f(k, positions[k])`, in the order of `candidates`, for every candidate `k` with
 /// `|p - positions[k]|^2 <= cut_sq` (the kept candidates of the plain loop, found without a
 /// branch per candidate).
-///
-/// ```
-/// use swarmfield::math::Vec3;
-/// use swarmfield::spatial::for_each_within_sq;
-/// let points = [Vec3::ZERO, Vec3::X, Vec3::X * 3.0, Vec3::Y * 0.5];
-/// let mut near = Vec::new();
-/// for_each_within_sq(Vec3::ZERO, 1.0, &[3, 2, 1], &points, |k, _| near.push(k));
-/// assert_eq!(near, [3, 1]);
-/// ```
 #[inline]
-pub fn for_each_within_sq(
+pub(crate) fn for_each_within_sq(
     p: Vec3,
     cut_sq: Real,
     candidates: &[u32],
@@ -96,15 +76,8 @@ pub fn for_each_within_sq(
 /// Calls `f(j, value(j))`, in the order of `candidates`, for every candidate `j` whose value
 /// passes `keep` (the kept candidates of the plain loop, each value computed once, found
 /// without a branch per candidate).
-///
-/// ```
-/// use swarmfield::spatial::for_each_kept;
-/// let mut kept = Vec::new();
-/// for_each_kept(&[4, 1, 7, 2], |j| f64::from(j) * 0.5, |v| v <= 2.0, |j, v| kept.push((j, v)));
-/// assert_eq!(kept, [(4, 2.0), (1, 0.5), (2, 1.0)]);
-/// ```
 #[inline]
-pub fn for_each_kept(
+pub(crate) fn for_each_kept(
     candidates: &[u32],
     mut value: impl FnMut(u32) -> Real,
     keep: impl Fn(Real) -> bool,
