@@ -157,9 +157,8 @@ pub(crate) struct StallWindows {
 impl StallWindows {
     /// Empty windows for `n` drones.
     pub(crate) fn new(n: usize) -> Self {
-        let mut windows = Self::default();
-        (0..n).for_each(|_| windows.push_drone());
-        windows
+        let lanes = |b: usize| (n - b * LANES).min(LANES);
+        Self { blocks: (0..n.div_ceil(LANES)).map(|b| WindowBlock::new(lanes(b))).collect() }
     }
 
     /// Adds an empty window for one more drone, after the others.
@@ -259,6 +258,18 @@ mod tests {
             }
             let heads: Vec<usize> = block.rings.iter().map(|r| r.head).collect();
             assert!(heads.iter().all(|&h| h == heads[0]), "call {call}: {heads:?}");
+        }
+    }
+
+    #[test]
+    fn a_swarm_has_a_lane_per_drone() {
+        for n in [0, 1, LANES, LANES + 1, 3 * LANES + 5] {
+            let lanes: Vec<usize> = StallWindows::new(n).blocks.iter().map(WindowBlock::lanes).collect();
+            assert_eq!(lanes.iter().sum::<usize>(), n);
+            assert!(lanes.iter().rev().skip(1).all(|&l| l == LANES), "{n}: {lanes:?}");
+            let mut grown = StallWindows::new(0);
+            (0..n).for_each(|_| grown.push_drone());
+            assert_eq!(grown.blocks.iter().map(WindowBlock::lanes).collect::<Vec<_>>(), lanes);
         }
     }
 
