@@ -713,6 +713,7 @@ impl Planner {
             lists: &self.lists,
             obstacles: &self.obstacle_index,
             near: &self.near,
+            call: self.step.checked_sub(1).map(|s| s as u64),
         })
     }
 

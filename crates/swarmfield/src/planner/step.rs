@@ -35,7 +35,9 @@ use crate::safety::{
     Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, SettleBuffers, Settled, filter_with_guidance,
     settle_strained_in,
 };
-use crate::spatial::{NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, for_each_kept, for_each_within_sq};
+use crate::spatial::{
+    NEAR_LIST_MARGIN, NearList, NeighbourLists, ObstacleIndex, Seen, for_each_kept, for_each_within_sq,
+};
 
 /// Below this many drones a step runs on the calling thread (rayon's overhead would dominate).
 pub const PARALLEL_MIN_DRONES: usize = 256;
@@ -385,11 +387,26 @@ impl StepContext<'_> {
                 let shape = |j: u32| &self.obstacles[j as usize].shape;
                 let clearance = |j: u32| shape(j).signed_distance(p) - field.safety_radius;
                 let within = |c: Real| c <= reach.obstacles;
-                let near = near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius);
-                for_each_kept(near, clearance, within, |j, _| sources.push((j, field.obstacle_source(shape(j), p))));
+                let items = near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius);
+                // What the step sees is kept for the metrics: an obstacle not kept has a
+                // clearance above the reach, a drone not kept a squared distance above the cut.
+                let (mut nearest, mut nearest_sq) = (reach.obstacles, cut_sq);
+                for_each_kept(items, clearance, within, |j, c| {
+                    nearest = nearest.min(c);
+                    sources.push((j, field.obstacle_source(shape(j), p)));
+                });
                 let first_drone = sources.len();
                 // The lists hold no drone itself; the cut is tested without a branch.
-                for_each_within_sq(p, cut_sq, lists.candidates(i), self.positions, |k, q| source(k, q, sources));
+                for_each_within_sq(p, cut_sq, lists.candidates(i), self.positions, |k, q| {
+                    nearest_sq = nearest_sq.min(p.distance_squared(q));
+                    source(k, q, sources);
+                });
+                near.see(Seen {
+                    call: self.call,
+                    radius: field.safety_radius,
+                    clearance: nearest,
+                    drone_sq: nearest_sq,
+                });
                 first_drone
             }
         }

@@ -24,10 +24,20 @@
 //! [`IndexKind::None`], by visiting every pair; the exact reach test is the same, so both give
 //! identical metrics. In a [`crate::Simulation`] the lists and the hierarchy are the planner's,
 //! lent to the metrics (a superset of what they need, over the same positions and static
-//! obstacles), so the swarm's indexes are held once. Each drone's part of a step depends only on
-//! the positions, so drones are processed in parallel; the swarm-wide minimum and collision count
-//! are then combined with an order-independent reduction (a total order minimum and an integer
-//! sum), so results do not depend on the thread count.
+//! obstacles), so the swarm's indexes are held once.
+//!
+//! A pair whose exact value could neither lower the minimum so far nor be a contact is not
+//! computed: its start clearance (or centre distance) less the step lengths bounds it from
+//! below. The planner's command also leaves, for each drone, a lower bound on the clearances
+//! of its listed obstacles and one on the distances of its listed neighbours, at the same
+//! positions (`NearList`'s `Seen`); where that bound already drops every pair of a drone's
+//! loop, the loop is not run. The figures are the same, bit for bit (tested against all pairs
+//! under random motion).
+//!
+//! Each drone's part of a step depends only on the positions, so drones are processed in
+//! parallel; the swarm-wide minimum and collision count are then combined with an
+//! order-independent reduction (a total order minimum and an integer sum), so results do not
+//! depend on the thread count.
 //!
 //! Contacts are kept per drone as sorted lists: a drone-obstacle contact `(i, j)` with drone
 //! `i`, a drone-drone contact `(i, k)`, `i < k`, with drone `i`. The bookkeeping is the one of
@@ -146,6 +156,8 @@ pub struct MetricsAccumulator {
     state: Vec<DroneState>,
     /// Each drone's own safety radius (`None`: all have `safety_radius`).
     radii: Option<Vec<Real>>,
+    /// The largest drone radius (`safety_radius` unless `radii` says otherwise).
+    largest_radius: Real,
     index: IndexKind,
     /// The metrics' own drone lists, built only when no shared ones cover the pair reach.
     lists: NeighbourLists,
@@ -205,6 +217,14 @@ struct StepInputs<'a> {
     /// A lender's per-drone obstacle lists over the same hierarchy (the planner's), read
     /// where they cover the drone's reach.
     lent_near: Option<&'a [NearList]>,
+    /// The lender's command whose positions are `old` ([`NearList::seen_by`]); `None`: what the
+    /// lists saw is not used.
+    seen_call: Option<u64>,
+    /// Whether the drone lists are the lender's, the ones its command saw.
+    lent_lists: bool,
+    /// The largest drone radius and step length (world units).
+    largest_radius: Real,
+    longest_step: Real,
     safety_radius: Real,
     radii: Option<&'a [Real]>,
     goal_tolerance: Real,
@@ -263,6 +283,8 @@ impl StepInputs<'_> {
         // lower the minimum nor be a contact, so it is not computed (the pair leaves contact).
         let r_i = radius_of(self.radii, self.safety_radius, i);
         let scale = early_out_scale(old[i], new[i], self.obstacle_reach);
+        // With no contact to end, the floor below which every obstacle's bound must lie.
+        let skip_floor = if state.obstacle_contacts.is_empty() { slot.min_clearance } else { None };
         let mut observe_obstacle = |j: u32, start: Real| {
             let bound = start - len - scale;
             if let Some(m) = slot.min_clearance
@@ -289,8 +311,15 @@ impl StepInputs<'_> {
             }
             Some((_, obstacles)) => {
                 let radius = self.obstacle_reach + r_i;
-                let lent = self.lent_near.and_then(|near| near.get(i)?.covering(old[i], radius));
+                let lent_list = self.lent_near.and_then(|near| near.get(i));
+                let lent = lent_list.and_then(|near| near.covering(old[i], radius));
+                // What the lender's step saw through the same list at `old[i]`: when the
+                // bound on every obstacle's clearance already skips each one, none is visited.
+                let seen = lent.and(self.seen_call).and_then(|call| lent_list?.seen_by(call));
+                let skip_all =
+                    |m: Real| seen.is_some_and(|s| s.radius == r_i && s.clearance - len - scale > m.max(0.0));
                 let near = match lent {
+                    Some(_) if skip_floor.is_some_and(skip_all) => &[],
                     Some(near) => near,
                     None => state.near.get(obstacles, old[i], radius, NEAR_LIST_MARGIN * radius),
                 };
@@ -337,6 +366,7 @@ impl StepInputs<'_> {
                     }
                 }
             }
+            Some(_) if self.skips_every_pair(i, len, scale) => {}
             Some((lists, _)) => {
                 // The lists are sorted: the drones after `i` are a tail. A drone beyond the
                 // reach by a relative margin far above rounding is dropped without a branch
@@ -358,6 +388,21 @@ impl StepInputs<'_> {
             state.pair_contacts = previous;
         }
         tally
+    }
+}
+
+impl StepInputs<'_> {
+    /// Whether the bound from what the lender's step saw (the nearest neighbour of drone `i`
+    /// in the shared lists at `old`) skips each of its pairs below: `|d0| - (|step_i| +
+    /// |step_k|)` is at least that distance less the two longest steps, and the floor at most
+    /// the minimum so far or the largest contact distance (rounding is monotone, so the bound
+    /// computed is at most each pair's).
+    fn skips_every_pair(&self, i: usize, len: Real, scale: Real) -> bool {
+        let Some((call, near)) = self.seen_call.zip(self.lent_near.filter(|_| self.lent_lists)) else { return false };
+        let Some(seen) = near.get(i).and_then(|near| near.seen_by(call)) else { return false };
+        let contact = radius_of(self.radii, self.safety_radius, i) + self.largest_radius;
+        let floor = self.min_separation.map(|m| m.max(contact));
+        floor.is_some_and(|f| seen.drone_sq.sqrt() - (len + self.longest_step) - scale > f)
     }
 }
 
@@ -399,6 +444,7 @@ impl MetricsAccumulator {
             collisions: 0,
             state: vec![DroneState::default(); n],
             radii: None,
+            largest_radius: safety_radius,
             index: IndexKind::default(),
             lists: NeighbourLists::new(pair_reach, NEAR_LIST_MARGIN * pair_reach),
             obstacle_index: IndexedObstacles::Unbuilt,
@@ -454,6 +500,8 @@ impl MetricsAccumulator {
     pub fn with_radii(mut self, radii: Vec<Real>) -> Self {
         let uniform = radii.iter().all(|&r| r == self.safety_radius);
         self.radii = (radii.len() == self.state.len() && !uniform).then_some(radii);
+        self.largest_radius =
+            self.radii.as_ref().map_or(self.safety_radius, |r| r.iter().copied().fold(Real::MIN, Real::max));
         self
     }
 
@@ -542,6 +590,7 @@ impl MetricsAccumulator {
         shared: Option<SharedIndex<'_>>,
         compare_boxes: bool,
     ) {
+        let mut lent_lists = false;
         let index = match self.index {
             IndexKind::Grid => {
                 let built = match shared {
@@ -557,7 +606,10 @@ impl MetricsAccumulator {
                     None => Self::index_obstacles(&mut self.obstacle_index, &mut self.state, obstacles, compare_boxes),
                 };
                 let lists = match shared {
-                    Some(shared) if shared.lists.covers(old, self.pair_reach) => shared.lists,
+                    Some(shared) if shared.lists.covers(old, self.pair_reach) => {
+                        lent_lists = true;
+                        shared.lists
+                    }
                     _ => {
                         self.lists.update(old);
                         &self.lists
@@ -577,6 +629,10 @@ impl MetricsAccumulator {
             obstacles,
             index,
             lent_near: index.and(shared).map(|s| s.near),
+            seen_call: index.and(shared).and_then(|s| s.call),
+            lent_lists,
+            largest_radius: self.largest_radius,
+            longest_step: self.step_lengths.iter().copied().fold(0.0, Real::max),
             safety_radius: self.safety_radius,
             radii: self.radii.as_deref(),
             goal_tolerance: self.goal_tolerance,

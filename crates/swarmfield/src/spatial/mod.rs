@@ -25,6 +25,7 @@ mod sieve;
 
 pub use drone_grid::DroneGrid;
 pub use near_list::NearList;
+pub(crate) use near_list::Seen;
 pub use neighbour_lists::NeighbourLists;
 pub use obstacle_index::ObstacleIndex;
 pub(crate) use sieve::{Sieve, for_each_kept, for_each_within_sq};
@@ -43,6 +44,10 @@ pub(crate) struct SharedIndex<'a> {
     /// Each drone's cached obstacle list, as the latest step left it (the user checks
     /// [`NearList::covering`] before using one).
     pub(crate) near: &'a [NearList],
+    /// The planner's latest command (`None` before the first): what a list saw
+    /// ([`NearList::seen_by`]) counts for a user only when that command saw it, at the
+    /// positions that user observes from.
+    pub(crate) call: Option<u64>,
 }
 
 /// Margin of the cached lists ([`NearList`], [`NeighbourLists`]) as a fraction of the query

@@ -7,6 +7,11 @@
 //! fresh radius-`r` query would return and the caller's exact test gives the same result. A
 //! drone flying at `v_max` refreshes its list every `m / (v_max dt)` steps instead of querying the
 //! hierarchy every step. The list is sorted by obstacle index.
+//!
+//! A list also keeps what its owner saw through it in one command ([`Seen`]): lower bounds on
+//! the clearances of its obstacles and on the centre distances of the owner's neighbours at
+//! the command's positions. A reader of the same step (the metrics) skips a whole loop where
+//! the bound proves that every pair in it would be skipped one by one.
 
 use super::ObstacleIndex;
 use crate::math::{Real, Vec3};
@@ -30,6 +35,33 @@ pub struct NearList {
     /// The radius of the query at the anchor (the caller's radius plus the margin).
     reach: Real,
     items: Vec<u32>,
+    /// What the owner saw through the list (forgotten whenever the list changes).
+    seen: Seen,
+}
+
+/// What a planner's step saw through a drone's list, for a reader of the same step: lower
+/// bounds, each at most the value of every pair it covers (world units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Seen {
+    /// The planner's command that saw it ([`Seen::NONE`]'s `u64::MAX`: none).
+    pub(crate) call: u64,
+    /// The safety radius `r` the clearances are of.
+    pub(crate) radius: Real,
+    /// At most `d_surface(P) - r` of every obstacle of the list, at the command's position `P`.
+    pub(crate) clearance: Real,
+    /// At most `|P - P_k|^2` of every drone `k` of the drone's neighbour list at the command.
+    pub(crate) drone_sq: Real,
+}
+
+impl Seen {
+    /// Nothing seen.
+    pub(crate) const NONE: Self = Self { call: u64::MAX, radius: 0.0, clearance: 0.0, drone_sq: 0.0 };
+}
+
+impl Default for Seen {
+    fn default() -> Self {
+        Self::NONE
+    }
 }
 
 impl NearList {
@@ -43,8 +75,19 @@ impl NearList {
             self.items.sort_unstable();
             self.anchor = Some(p);
             self.reach = radius + margin;
+            self.seen = Seen::NONE;
         }
         &self.items
+    }
+
+    /// Keeps what command `seen.call` saw through the list as it is now.
+    pub(crate) fn see(&mut self, seen: Seen) {
+        self.seen = seen;
+    }
+
+    /// What command `call` saw through the list as it is now, if it saw it.
+    pub(crate) fn seen_by(&self, call: u64) -> Option<&Seen> {
+        (call != u64::MAX && self.seen.call == call).then_some(&self.seen)
     }
 
     /// The list as it is, when it holds every obstacle whose box is within `radius` of `p`
@@ -74,6 +117,7 @@ impl NearList {
     pub fn clear(&mut self) {
         self.anchor = None;
         self.items.clear();
+        self.seen = Seen::NONE;
     }
 }
 

@@ -202,3 +202,54 @@ fn indexed_and_all_pairs_shortcuts_give_the_same_full_run() {
     assert_eq!(all.shortened.len(), 12);
     assert!(all.report.optimized_length < all.report.path_length, "{:?}", all.report.optimized_length);
 }
+
+/// The metrics' skipped loops against the all-pairs metrics under motion of no plan's making:
+/// a planner commands from each step's positions (its lists then see what they see), but the
+/// drones take random steps of up to `v_max dt`, drifting together, so pairs pass each other
+/// and graze obstacles in the middle of steps, and collide. A skip may only ever drop a loop
+/// whose every pair the one-by-one bounds drop, so every step's figures are the same, bit for
+/// bit, as those of metrics that visit every pair.
+#[test]
+fn the_shared_metrics_skip_no_pair_under_random_motion() {
+    use crate::planner::{Command, Planner};
+    use crate::sim::{MetricsAccumulator, MetricsConfig};
+    let scenario = crossing_scene(150, 60, 12, Method::Escape);
+    let params = scenario.params;
+    let mut planner = Planner::with_index(&scenario, IndexKind::Grid);
+    let config = MetricsConfig::for_drones(&params, planner.limits());
+    let radii: Vec<Real> = planner.limits().iter().map(|l| l.safety_radius).collect();
+    let mut shared = MetricsAccumulator::new(scenario.drones.len(), config).with_radii(radii.clone());
+    let mut oracle =
+        MetricsAccumulator::new(scenario.drones.len(), config).with_index(IndexKind::None).with_radii(radii);
+    let mut x: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();
+    let centre = x.iter().sum::<Vec3>() / x.len() as Real;
+    planner.lend_obstacle_lists(shared.obstacle_reach());
+    planner.update_lists(&x);
+    let (goals, obstacles) = (planner.goals().to_vec(), planner.obstacles().to_vec());
+    shared.observe_start_sharing(&x, &goals, &obstacles, planner.shared_index());
+    oracle.observe_start(&x, &goals, &obstacles);
+    let start_min = oracle.min_separation.expect("pairs in reach");
+    let mut rng = DroneRng::new(12, 7);
+    let (mut commands, v) = (Vec::<Command>::new(), vec![Vec3::ZERO; x.len()]);
+    for step in 1..=250 {
+        planner.command((step - 1) as Real * params.dt, &x, &v, &mut commands).unwrap();
+        let old = x.clone();
+        for p in &mut x {
+            let random = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3::splat(0.5);
+            let direction = (random + 0.15 * (centre - *p).normalize_or_zero()).normalize_or_zero();
+            *p += direction * config.max_step * rng.uniform();
+        }
+        shared.observe_sharing(step, &old, &x, &goals, &obstacles, planner.shared_index(), false);
+        oracle.observe(step, &old, &x, &goals, &obstacles);
+        assert_eq!(format!("{:?}", shared.min_separation), format!("{:?}", oracle.min_separation), "step {step}");
+        assert_eq!(shared.collisions, oracle.collisions, "step {step}");
+        for (i, (a, b)) in shared.drones().zip(oracle.drones()).enumerate() {
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "step {step}, drone {i}");
+        }
+    }
+    let min = oracle.min_separation.expect("pairs in reach");
+    assert!(min < start_min - 0.3, "the drones close in: {min} against {start_min} at the start");
+    assert!(oracle.collisions > 0, "and collide");
+    let grazed = oracle.drones().filter(|d| d.min_clearance.is_some_and(|c| c < 0.5)).count();
+    assert!(grazed > 5, "and come near obstacles: {grazed} drones within 0.5");
+}
