@@ -87,6 +87,7 @@ impl FieldParams {
 
     /// The repulsive source an obstacle presents to a drone centred at `p`.
     #[must_use]
+    #[inline]
     pub fn obstacle_source(&self, shape: &Shape, p: Vec3) -> RepulsiveSource {
         let d = shape.distance(p);
         RepulsiveSource { clearance: d.distance - self.safety_radius, normal: d.normal, gain: self.obstacle_gain }
@@ -107,6 +108,7 @@ impl FieldParams {
     /// assert_eq!(f.obstacle_source_within(&s, p, 0.5), None);
     /// ```
     #[must_use]
+    #[inline]
     pub fn obstacle_source_within(&self, shape: &Shape, p: Vec3, reach: Real) -> Option<RepulsiveSource> {
         let r = self.safety_radius;
         let d = shape.distance_if(p, |distance| distance - r <= reach)?;
@@ -135,6 +137,7 @@ impl FieldParams {
     /// assert!((s.clearance - 1.0).abs() < 1e-12 && s.normal == -Vec3::X);
     /// ```
     #[must_use]
+    #[inline]
     pub fn drone_source_of(&self, i: usize, p_i: Vec3, k: usize, p_k: Vec3, radius_k: Real) -> RepulsiveSource {
         let offset = p_i - p_k;
         let fallback = if i < k { -Vec3::Z } else { Vec3::Z };

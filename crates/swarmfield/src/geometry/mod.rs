@@ -69,6 +69,7 @@ impl Shape {
     /// assert_eq!(d.normal, Vec3::X);
     /// ```
     #[must_use]
+    #[inline]
     pub fn distance(&self, p: Vec3) -> SurfaceDistance {
         match self {
             Self::Sphere(s) => s.distance(p),
@@ -89,6 +90,7 @@ impl Shape {
     /// assert_eq!(s.signed_distance(p), s.distance(p).distance);
     /// ```
     #[must_use]
+    #[inline]
     pub fn signed_distance(&self, p: Vec3) -> Real {
         match self {
             Self::Sphere(s) => (p - s.center).length() - s.radius,
@@ -109,6 +111,7 @@ impl Shape {
     /// assert_eq!(s.distance_if(p, |d| d < 1.0), None);
     /// ```
     #[must_use]
+    #[inline]
     pub fn distance_if(&self, p: Vec3, keep: impl FnOnce(Real) -> bool) -> Option<SurfaceDistance> {
         match self {
             Self::Sphere(s) => keep(self.signed_distance(p)).then(|| s.distance(p)),
