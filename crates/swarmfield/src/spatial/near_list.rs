@@ -68,8 +68,10 @@ impl NearList {
     /// Every obstacle whose box is within `radius` of `p`, and possibly some within
     /// `radius + 2 margin`, sorted by index.
     pub fn get(&mut self, index: &ObstacleIndex, p: Vec3, radius: Real, margin: Real) -> &[u32] {
-        let fresh = self.anchor.is_some_and(|a| a.distance_squared(p) <= margin * margin);
-        if !fresh {
+        // Fresh exactly when the list covers the query (`NearList::covering`): a drone flying
+        // straight at full speed reaches `|P - A| = margin` to the last bit, where a list that
+        // was kept by the plain test `|P - A| <= margin` failed a borrower's check.
+        if self.covering(p, radius).is_none() {
             self.items.clear();
             index.for_each_within(p, radius + margin, |j| self.items.push(j as u32));
             self.items.sort_unstable();
@@ -126,6 +128,32 @@ mod tests {
     use super::*;
     use crate::geometry::Aabb;
     use crate::rng::DroneRng;
+
+    /// A list that `get` keeps covers the query it was kept for, so a borrower at the same
+    /// radius never falls back to a query of its own: a drone flying straight at full speed
+    /// reaches the margin exactly (0.1 per step, 9 steps, margin 0.9), where the plain test
+    /// `|P - A| <= margin` kept a list that `covering` refused.
+    #[test]
+    fn a_kept_list_covers_the_query_it_was_kept_for() {
+        let s =
+            crate::geometry::Shape::Sphere(crate::geometry::Sphere { center: Vec3::new(2.0, 1.0, 0.0), radius: 0.5 });
+        let index = ObstacleIndex::new([(0, s.aabb())]);
+        let (radius, margin) = (3.6, 0.9);
+        let mut near = NearList::default();
+        let mut p = Vec3::ZERO;
+        for _ in 0..40 {
+            near.get(&index, p, radius, margin);
+            assert!(near.covering(p, radius).is_some(), "at {p}");
+            p += Vec3::X * 0.1;
+        }
+        let mut rng = DroneRng::new(9, 0);
+        for _ in 0..2000 {
+            let step = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3::splat(0.5);
+            p += step * 0.4;
+            near.get(&index, p, radius, margin);
+            assert!(near.covering(p, radius).is_some(), "at {p}");
+        }
+    }
 
     /// Whenever a list says it covers a query, it holds every box within the query's radius
     /// (brute force), near and at the edge of its reach.
