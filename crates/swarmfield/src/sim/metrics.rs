@@ -138,8 +138,9 @@ struct DroneState {
     /// Moving obstacles (by scenario index) in contact with this drone, sorted; apart from the
     /// static ones, whose indices count the static obstacles only.
     moving_contacts: Vec<u32>,
-    /// Cached obstacle candidates.
-    near: NearList,
+    /// Cached obstacle candidates, made on first use: in a simulation the planner's lists
+    /// (lent) always cover the metrics' reach, and a million unused lists would hold 73 MiB.
+    near: Option<Box<NearList>>,
 }
 
 /// Online metric state.
@@ -321,7 +322,9 @@ impl StepInputs<'_> {
                 let near = match lent {
                     Some(_) if skip_floor.is_some_and(skip_all) => &[],
                     Some(near) => near,
-                    None => state.near.get(obstacles, old[i], radius, NEAR_LIST_MARGIN * radius),
+                    None => {
+                        state.near.get_or_insert_default().get(obstacles, old[i], radius, NEAR_LIST_MARGIN * radius)
+                    }
                 };
                 // About half the cached obstacles are beyond the reach: a sieve, not a branch.
                 let start = |j: u32| start_clearance(j as usize);
@@ -555,7 +558,7 @@ impl MetricsAccumulator {
             let boxes: Vec<Aabb> = obstacles.iter().map(|o| o.shape.aabb()).collect();
             let index = ObstacleIndex::new(boxes.iter().copied().enumerate());
             *slot = IndexedObstacles::Own(index, boxes);
-            state.iter_mut().for_each(|s| s.near.clear());
+            state.iter_mut().for_each(|s| s.near.as_deref_mut().into_iter().for_each(NearList::clear));
         }
         match slot {
             IndexedObstacles::Own(index, _) => index,
@@ -569,7 +572,7 @@ impl MetricsAccumulator {
     fn share_obstacles(&mut self, count: usize) {
         if !matches!(self.obstacle_index, IndexedObstacles::Shared(n) if n == count) {
             self.obstacle_index = IndexedObstacles::Shared(count);
-            self.state.iter_mut().for_each(|s| s.near.clear());
+            self.state.iter_mut().for_each(|s| s.near.as_deref_mut().into_iter().for_each(NearList::clear));
         }
     }
 
