@@ -397,8 +397,8 @@ impl StepContext<'_> {
                 });
                 let first_drone = sources.len();
                 // The lists hold no drone itself; the cut is tested without a branch.
-                for_each_within_sq(p, cut_sq, lists.candidates(i), self.positions, |k, q| {
-                    nearest_sq = nearest_sq.min(p.distance_squared(q));
+                for_each_within_sq(p, cut_sq, lists.candidates(i), self.positions, |k, q, d_sq| {
+                    nearest_sq = nearest_sq.min(d_sq);
                     source(k, q, sources);
                 });
                 near.see(Seen {

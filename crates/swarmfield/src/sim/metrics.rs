@@ -377,8 +377,8 @@ impl StepInputs<'_> {
                 let candidates = lists.candidates(i);
                 let after = &candidates[candidates.partition_point(|&k| k as usize <= i)..];
                 let cut = self.pair_reach * (1.0 + 1e-9);
-                for_each_within_sq(old[i], cut * cut, after, old, |k, q| {
-                    let start = old[i].distance(q);
+                for_each_within_sq(old[i], cut * cut, after, old, |k, _, d_sq| {
+                    let start = d_sq.sqrt();
                     if start <= self.pair_reach {
                         observe_pair(k, start);
                     }
@@ -392,9 +392,7 @@ impl StepInputs<'_> {
         }
         tally
     }
-}
 
-impl StepInputs<'_> {
     /// Whether the bound from what the lender's step saw (the nearest neighbour of drone `i`
     /// in the shared lists at `old`) skips each of its pairs below: `|d0| - (|step_i| +
     /// |step_k|)` is at least that distance less the two longest steps, and the floor at most

@@ -3,9 +3,10 @@
 //! A neighbour list holds about twice the drones that a step keeps (its radius has a margin,
 //! and a cube of candidates rounds a ball of reach), and which ones are kept is close to a coin
 //! toss, so a branch on the distance test is often mispredicted, each time costing more than
-//! the test (docs/PERFORMANCE.md, issue 14's fifth pass, has the gain). A sieve writes every candidate into a small buffer on the
-//! stack and advances the buffer's length by the test's outcome (0 or 1), then hands the kept
-//! ones on in their order. The candidates kept, and their order, are those of the plain loop.
+//! the test (docs/PERFORMANCE.md, issue 14's fifth pass, has the gain). A sieve writes every
+//! candidate into a small buffer on the stack and advances the buffer's length by the test's
+//! outcome (0 or 1), then hands the kept ones on in their order. The candidates kept, and their
+//! order, are those of the plain loop.
 
 use crate::math::{Real, Vec3};
 
@@ -47,30 +48,19 @@ impl Sieve {
     }
 }
 
-/// Calls `f(k, positions[k])`, in the order of `candidates`, for every candidate `k` with
-/// `|p - positions[k]|^2 <= cut_sq` (the kept candidates of the plain loop, found without a
-/// branch per candidate).
+/// Calls `f(k, positions[k], d_sq)`, in the order of `candidates`, for every candidate `k`
+/// with `d_sq = |p - positions[k]|^2 <= cut_sq` (the kept candidates of the plain loop, found
+/// without a branch per candidate; `d_sq.sqrt()` is `p.distance(positions[k])` bit for bit).
 #[inline]
 pub(crate) fn for_each_within_sq(
     p: Vec3,
     cut_sq: Real,
     candidates: &[u32],
     positions: &[Vec3],
-    mut f: impl FnMut(usize, Vec3),
+    mut f: impl FnMut(usize, Vec3, Real),
 ) {
-    let mut kept = [0_u32; CHUNK];
-    for chunk in candidates.chunks(CHUNK) {
-        let mut n = 0;
-        for &k in chunk {
-            // `n` is at most the candidate's place in its chunk, so the mask only spares the
-            // bounds check.
-            kept[n & (CHUNK - 1)] = k;
-            n += usize::from(p.distance_squared(positions[k as usize]) <= cut_sq);
-        }
-        for &k in &kept[..n] {
-            f(k as usize, positions[k as usize]);
-        }
-    }
+    let distance_sq = |k: u32| p.distance_squared(positions[k as usize]);
+    for_each_kept(candidates, distance_sq, |d_sq| d_sq <= cut_sq, |k, d_sq| f(k as usize, positions[k as usize], d_sq));
 }
 
 /// Calls `f(j, value(j))`, in the order of `candidates`, for every candidate `j` whose value
@@ -88,7 +78,8 @@ pub(crate) fn for_each_kept(
         let mut n = 0;
         for &j in chunk {
             let v = value(j);
-            // As in `for_each_within_sq`: the mask only spares the bounds check.
+            // `n` is at most the candidate's place in its chunk, so the mask only spares the
+            // bounds check.
             kept[n & (CHUNK - 1)] = (j, v);
             n += usize::from(keep(v));
         }
@@ -114,8 +105,9 @@ mod tests {
             let plain: Vec<usize> =
                 candidates.iter().map(|&k| k as usize).filter(|&k| p.distance_squared(points[k]) <= 2.25).collect();
             let mut sieved = Vec::new();
-            for_each_within_sq(p, 2.25, &candidates, &points, |k, q| {
+            for_each_within_sq(p, 2.25, &candidates, &points, |k, q, d_sq| {
                 assert_eq!(q, points[k]);
+                assert_eq!(d_sq.sqrt().to_bits(), p.distance(q).to_bits());
                 sieved.push(k);
             });
             assert_eq!(sieved, plain, "{n} candidates");
@@ -147,7 +139,7 @@ mod tests {
     fn a_not_a_number_is_never_kept() {
         let points = [Vec3::NAN, Vec3::ZERO];
         let mut near = Vec::new();
-        for_each_within_sq(Vec3::ZERO, 1.0, &[0, 1], &points, |k, _| near.push(k));
+        for_each_within_sq(Vec3::ZERO, 1.0, &[0, 1], &points, |k, _, _| near.push(k));
         assert_eq!(near, [1]);
     }
 }
