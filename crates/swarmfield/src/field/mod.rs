@@ -29,7 +29,7 @@ pub use attractive::{attractive_force, attractive_potential};
 pub use repulsive::{RepulsiveSource, repulsive_force, repulsive_potential};
 pub use weight::GoalWeight;
 
-use crate::geometry::Shape;
+use crate::geometry::{Shape, Sphere, SurfaceDistance};
 use crate::math::{Real, Vec3, unit_or};
 use crate::params::PlannerParams;
 
@@ -89,7 +89,29 @@ impl FieldParams {
     #[must_use]
     #[inline]
     pub fn obstacle_source(&self, shape: &Shape, p: Vec3) -> RepulsiveSource {
-        let d = shape.distance(p);
+        self.source_at(shape.distance(p))
+    }
+
+    /// [`FieldParams::obstacle_source`] of a sphere, bit for bit.
+    ///
+    /// ```
+    /// use swarmfield::PlannerParams;
+    /// use swarmfield::field::FieldParams;
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// let f = FieldParams::from_params(&PlannerParams::default());
+    /// let s = Sphere { center: Vec3::ZERO, radius: 1.0 };
+    /// let p = Vec3::new(1.5, 2.0, 0.0);
+    /// assert_eq!(f.sphere_source(&s, p), f.obstacle_source(&Shape::Sphere(s), p));
+    /// ```
+    #[must_use]
+    #[inline]
+    pub fn sphere_source(&self, sphere: &Sphere, p: Vec3) -> RepulsiveSource {
+        self.source_at(sphere.distance(p))
+    }
+
+    #[inline]
+    fn source_at(&self, d: SurfaceDistance) -> RepulsiveSource {
         RepulsiveSource { clearance: d.distance - self.safety_radius, normal: d.normal, gain: self.obstacle_gain }
     }
 

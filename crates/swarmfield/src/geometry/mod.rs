@@ -93,7 +93,7 @@ impl Shape {
     #[inline]
     pub fn signed_distance(&self, p: Vec3) -> Real {
         match self {
-            Self::Sphere(s) => (p - s.center).length() - s.radius,
+            Self::Sphere(s) => s.signed_distance(p),
             _ => self.distance(p).distance,
         }
     }

@@ -31,6 +31,20 @@ impl Sphere {
         SurfaceDistance { distance: offset.length() - self.radius, normal: unit_or(offset, Vec3::Z) }
     }
 
+    /// Signed distance to the surface: [`Sphere::distance`]'s, bit for bit, without the normal.
+    ///
+    /// ```
+    /// use swarmfield::geometry::Sphere;
+    /// use swarmfield::math::Vec3;
+    /// let s = Sphere { center: Vec3::ZERO, radius: 1.0 };
+    /// assert_eq!(s.signed_distance(Vec3::new(0.0, 3.0, 0.0)), 2.0);
+    /// ```
+    #[must_use]
+    #[inline]
+    pub fn signed_distance(&self, p: Vec3) -> Real {
+        (p - self.center).length() - self.radius
+    }
+
     /// Exact minimum signed distance from a segment to the surface.
     #[must_use]
     pub fn segment_distance(&self, a: Vec3, b: Vec3) -> Real {

@@ -23,7 +23,8 @@ pub use motion::{Motion, Waypoint};
 pub use moving::{MovingSnapshot, MovingState, StepMotion};
 pub use swept::path_clear_of_sweeps;
 
-use crate::geometry::Shape;
+use crate::geometry::{Shape, Sphere};
+use crate::math::{Real, Vec3};
 use serde::Serialize;
 
 /// One obstacle.
@@ -47,13 +48,53 @@ pub struct Obstacle {
 /// assert_eq!(set.static_obstacles().len(), 2);
 /// assert_eq!(set.moving().map(|(j, _)| j).collect::<Vec<_>>(), vec![1]);
 /// ```
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct Obstacles {
     /// Every obstacle, in scenario order (moving ones at `t = 0`).
     all: Vec<Obstacle>,
     /// The static ones, in scenario order, when some obstacle moves (`None`: every obstacle
     /// is static, and `all` is the list of them, held once).
     fixed: Option<Vec<Obstacle>>,
+    /// The static ones as [`Ball`]s, in the same order.
+    balls: Vec<Ball>,
+}
+
+/// A static obstacle packed for the step's hot loops: a sphere's centre and radius in half a
+/// cache line (a whole [`Obstacle`] takes several times that, and a drone's cached obstacles
+/// lie anywhere in the scenario's order), or a mark that the obstacle is another shape, to be
+/// read from its [`Obstacle`].
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+pub(crate) struct Ball {
+    center: Vec3,
+    /// The radius; NaN for a shape that is not a sphere.
+    radius: Real,
+}
+
+impl Ball {
+    /// The packed form of `shape`.
+    #[must_use]
+    pub(crate) fn of(shape: &Shape) -> Self {
+        match shape {
+            Shape::Sphere(s) => Self { center: s.center, radius: s.radius },
+            _ => Self { center: Vec3::ZERO, radius: Real::NAN },
+        }
+    }
+
+    /// The sphere, if the obstacle is one.
+    #[must_use]
+    #[inline]
+    pub(crate) fn sphere(&self) -> Option<Sphere> {
+        (!self.radius.is_nan()).then_some(Sphere { center: self.center, radius: self.radius })
+    }
+}
+
+/// Two sets are equal when they hold the same obstacles in the same order (the rest is
+/// derived from them).
+impl PartialEq for Obstacles {
+    fn eq(&self, other: &Self) -> bool {
+        self.all == other.all
+    }
 }
 
 impl Obstacles {
@@ -63,8 +104,9 @@ impl Obstacles {
         let fixed = obstacles
             .iter()
             .any(Obstacle::is_moving)
-            .then(|| obstacles.iter().filter(|o| !o.is_moving()).cloned().collect());
-        Self { all: obstacles, fixed }
+            .then(|| obstacles.iter().filter(|o| !o.is_moving()).cloned().collect::<Vec<_>>());
+        let balls = fixed.as_deref().unwrap_or(&obstacles).iter().map(|o| Ball::of(&o.shape)).collect();
+        Self { all: obstacles, fixed, balls }
     }
 
     /// Every obstacle, static and moving, in scenario order (moving ones at `t = 0`).
@@ -80,6 +122,12 @@ impl Obstacles {
         self.fixed.as_deref().unwrap_or(&self.all)
     }
 
+    /// The static obstacles packed ([`Ball`]), one for each of [`Obstacles::static_obstacles`].
+    #[must_use]
+    pub(crate) fn static_balls(&self) -> &[Ball] {
+        &self.balls
+    }
+
     /// The moving obstacles with their index in [`Obstacles::all`].
     pub fn moving(&self) -> impl Iterator<Item = (usize, &Obstacle)> + Clone + '_ {
         self.all.iter().enumerate().filter(|(_, o)| o.is_moving())
@@ -89,5 +137,37 @@ impl Obstacles {
     #[must_use]
     pub fn any_moving(&self) -> bool {
         self.fixed.is_some()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Cuboid;
+
+    #[test]
+    fn the_balls_are_the_static_obstacles_spheres_in_their_order() {
+        let ball = |x: Real| Shape::Sphere(Sphere { center: Vec3::X * x, radius: 0.5 + x });
+        let cube = Shape::Box(Cuboid { center: Vec3::ZERO, size: Vec3::ONE });
+        let set = Obstacles::new(vec![
+            Obstacle { shape: ball(1.0), motion: None },
+            Obstacle { shape: ball(2.0), motion: Some(Motion::Velocity(Vec3::Y)) },
+            Obstacle { shape: cube, motion: None },
+            Obstacle { shape: ball(3.0), motion: None },
+        ]);
+        let spheres: Vec<Option<Sphere>> = set.static_balls().iter().map(Ball::sphere).collect();
+        let expected: Vec<Option<Sphere>> = set
+            .static_obstacles()
+            .iter()
+            .map(|o| match o.shape {
+                Shape::Sphere(s) => Some(s),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(spheres, expected);
+        assert_eq!(spheres.len(), 3);
+        assert!(spheres[1].is_none());
+        // A set equals itself, whatever its packed form holds.
+        assert_eq!(set, set.clone());
     }
 }

@@ -493,6 +493,7 @@ impl Planner {
             params: &self.params,
             field: &self.field,
             obstacles: self.obstacles.static_obstacles(),
+            balls: self.obstacles.static_balls(),
             neighbours,
             goals: &self.goals,
             limits: self.roster.limits(),

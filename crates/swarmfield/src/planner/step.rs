@@ -29,7 +29,7 @@ use crate::field::{FieldParams, RepulsiveSource};
 use crate::guide::{FollowContext, Follower};
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
-use crate::obstacle::{MovingSnapshot, Obstacle};
+use crate::obstacle::{Ball, MovingSnapshot, Obstacle};
 use crate::params::{DroneLimits, PlannerParams, StallParams};
 use crate::safety::{
     Barrier, Filtered, HalfSpace, ReciprocalRule, SafetyLimits, SettleBuffers, Settled, filter_with_guidance,
@@ -230,6 +230,8 @@ pub(super) struct StepContext<'a> {
     pub(super) field: &'a FieldParams,
     /// The static obstacles.
     pub(super) obstacles: &'a [Obstacle],
+    /// The same, packed ([`Ball`]s, one per obstacle).
+    pub(super) balls: &'a [Ball],
     pub(super) neighbours: Neighbours<'a>,
     pub(super) goals: &'a [Vec3],
     /// Each drone's own limits.
@@ -384,8 +386,13 @@ impl StepContext<'_> {
                 // About half the cached obstacles are beyond the reach: they are sifted on the
                 // clearance alone, without a branch, and the kept ones take their full source
                 // (the same clearance, bit for bit, and its normal).
+                // A sphere is read from its packed ball, another shape from its obstacle.
                 let shape = |j: u32| &self.obstacles[j as usize].shape;
-                let clearance = |j: u32| shape(j).signed_distance(p) - field.safety_radius;
+                let ball = |j: u32| self.balls[j as usize].sphere();
+                let clearance = |j: u32| match ball(j) {
+                    Some(s) => s.signed_distance(p),
+                    None => shape(j).signed_distance(p),
+                } - field.safety_radius;
                 let within = |c: Real| c <= reach.obstacles;
                 let items = near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius);
                 // What the step sees is kept for the metrics: an obstacle not kept has a
@@ -393,7 +400,11 @@ impl StepContext<'_> {
                 let (mut nearest, mut nearest_sq) = (reach.obstacles, cut_sq);
                 for_each_kept(items, clearance, within, |j, c| {
                     nearest = nearest.min(c);
-                    sources.push((j, field.obstacle_source(shape(j), p)));
+                    let source = match ball(j) {
+                        Some(s) => field.sphere_source(&s, p),
+                        None => field.obstacle_source(shape(j), p),
+                    };
+                    sources.push((j, source));
                 });
                 let first_drone = sources.len();
                 // The lists hold no drone itself; the cut is tested without a branch.
