@@ -82,6 +82,8 @@ pub struct RunArgs {
     pub index: IndexArg,
     /// Keep every K-th step of the trajectory in memory (and in trajectories.csv), plus the
     /// first and last; 0 keeps none (constant memory per drone; `full` then skips the shortcut).
+    /// Above 1, `full` shortens the recorded points, whose chords were never flown: each must
+    /// keep the buffer for `shortcut_keeps_buffer`.
     #[arg(long, value_name = "K", default_value_t = 1)]
     pub record_every: usize,
     /// Worker threads, 1 to 4096 (default: one per core); results are bit-identical for any

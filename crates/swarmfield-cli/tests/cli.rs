@@ -329,6 +329,27 @@ fn run_with_index_none_and_sparse_recording_gives_the_same_report() {
 }
 
 #[test]
+fn a_sparsely_recorded_shortcut_says_when_a_chord_cuts_a_corner() {
+    // The trap's drone flies round a cup; recorded every 1,000 steps, only its start and goal
+    // are kept, and their chord goes through the cup.
+    let out = swarmfield()
+        .arg("run")
+        .arg(scenario("trap.toml"))
+        .args(["--method", "full", "--json", "--record-every", "1000"])
+        .output()
+        .unwrap();
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["shortcut_keeps_buffer"], Value::Bool(false));
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(stderr.contains("warning: the shortened path of d1 comes within the shortcut buffer"), "{stderr}");
+    // Every step recorded, the same flight keeps it, and nothing is said.
+    let out = swarmfield().arg("run").arg(scenario("trap.toml")).args(["--method", "full", "--json"]).output().unwrap();
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["shortcut_keeps_buffer"], Value::Bool(true));
+    assert!(!String::from_utf8(out.stderr).unwrap().contains("shortcut buffer"));
+}
+
+#[test]
 fn a_closed_stdout_is_not_a_panic() {
     // `swarmfield run --json | head -c 0`: the reader goes away before the JSON is written.
     use std::process::{Command as Std, Stdio};

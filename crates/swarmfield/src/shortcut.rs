@@ -6,7 +6,9 @@
 //! `Q_j` the anchor and repeat until `Q_N`. A single flown step `Q_a Q_(a+1)` is always kept,
 //! so the result is never worse than the flown path. The output is checked segment by segment
 //! afterwards: [`Shortcut::keeps_buffer`] is true when every segment that is not a flown step
-//! keeps the buffer.
+//! keeps the buffer. Points sampled along a flight (every `k`-th step) have no flown steps
+//! between them: there every segment must keep the buffer
+//! ([`ShortcutObstacles::shortcut_samples`]).
 //!
 //! Moving obstacles are represented by the set they sweep from `t = 0` on (capsules of their
 //! bounding radius around their path, see [`Obstacle::swept_segment_distance`]): a shortcut
@@ -188,9 +190,35 @@ impl<'a> ShortcutObstacles<'a> {
         }
     }
 
-    /// Shortens `path` with buffer `buffer` beyond `safety_radius` (see the module docs).
+    /// Shortens `path` with buffer `buffer` beyond `safety_radius` (see the module docs):
+    /// `path` holds every flown step, so a step kept as it was flown is clear by flight.
     #[must_use]
     pub fn shortcut(&self, path: &[Vec3], safety_radius: Real, buffer: Real) -> Shortcut {
+        self.shortcut_of(path, safety_radius, buffer, true)
+    }
+
+    /// [`ShortcutObstacles::shortcut`] of points sampled along a flight (every `k`-th step,
+    /// `k > 1`): the chord between two samples was never flown, so every segment of the result,
+    /// a kept chord as well, must keep the buffer for [`Shortcut::keeps_buffer`].
+    ///
+    /// ```
+    /// use swarmfield::geometry::{Shape, Sphere};
+    /// use swarmfield::math::Vec3;
+    /// use swarmfield::obstacle::Obstacle;
+    /// use swarmfield::shortcut::ShortcutObstacles;
+    /// let ball = Obstacle { shape: Shape::Sphere(Sphere { center: Vec3::new(5.0, 0.0, 0.0), radius: 1.0 }), motion: None };
+    /// let obstacles = ShortcutObstacles::new(std::slice::from_ref(&ball));
+    /// // Two samples of a flight round the ball: their chord crosses it.
+    /// let samples = [Vec3::ZERO, Vec3::new(10.0, 0.0, 0.0)];
+    /// assert!(obstacles.shortcut(&samples, 0.5, 0.2).keeps_buffer);
+    /// assert!(!obstacles.shortcut_samples(&samples, 0.5, 0.2).keeps_buffer);
+    /// ```
+    #[must_use]
+    pub fn shortcut_samples(&self, samples: &[Vec3], safety_radius: Real, buffer: Real) -> Shortcut {
+        self.shortcut_of(samples, safety_radius, buffer, false)
+    }
+
+    fn shortcut_of(&self, path: &[Vec3], safety_radius: Real, buffer: Real, steps_flown: bool) -> Shortcut {
         let mut points = Vec::new();
         let mut flown_step = Vec::new();
         if let Some(&first) = path.first() {
@@ -202,7 +230,7 @@ impl<'a> ShortcutObstacles<'a> {
             while j + 1 < path.len() && self.keeps(path[anchor], path[j + 1], safety_radius, buffer) {
                 j += 1;
             }
-            flown_step.push(j == anchor + 1);
+            flown_step.push(steps_flown && j == anchor + 1);
             points.push(path[j]);
             anchor = j;
         }

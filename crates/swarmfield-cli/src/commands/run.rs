@@ -30,6 +30,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     let mut observers = ((RunProgress::new(!args.json), crate::test_hook::PauseAfterStep), LowestZ::default());
     let outcome = super::with_threads(threads, || Simulation::new(&scenario, options).run_with(&mut observers))?;
     below_home::warn(&scenario, &observers.1);
+    warn_sampled_shortcut(args.record_every, &outcome);
     if let Some(dir) = &args.out {
         let kept = super::export::exports_in(dir);
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;
@@ -54,4 +55,32 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         output::print_stdout(&table::run_summary(&outcome.report))?;
     }
     Ok(if outcome.report.success { exit::SUCCESS } else { exit::PLAN_FAILED })
+}
+
+/// With every `k`-th step recorded (`k > 1`) the shortcut sees samples of the flight, and a
+/// chord between two of them may cut a corner the drones flew round: says which shortened
+/// paths come within the buffer (`shortcut_keeps_buffer` is then false).
+fn warn_sampled_shortcut(record_every: usize, outcome: &swarmfield::PlanOutcome) {
+    if record_every <= 1 {
+        return;
+    }
+    let close: Vec<&str> = outcome
+        .shortened
+        .iter()
+        .zip(&outcome.report.drones)
+        .filter(|(s, _)| !s.keeps_buffer)
+        .map(|(_, d)| d.id.as_str())
+        .collect();
+    if close.is_empty() {
+        return;
+    }
+    const MAX_NAMED: usize = 10;
+    let mut names = close.iter().take(MAX_NAMED).copied().collect::<Vec<_>>().join(", ");
+    if close.len() > MAX_NAMED {
+        names.push_str(&format!(" and {} more", close.len() - MAX_NAMED));
+    }
+    eprintln!(
+        "warning: the shortened path of {names} comes within the shortcut buffer: with --record-every {record_every} \
+         the shortcut joins recorded points whose chord was never flown; --record-every 1 gives a path that keeps it"
+    );
 }

@@ -47,13 +47,17 @@ impl Simulation {
                 IndexKind::Grid => ShortcutObstacles::new(obstacles),
                 IndexKind::None => ShortcutObstacles::all_pairs(obstacles),
             };
+            // Recorded every k-th step (k > 1), a path's points are samples: the chord between
+            // two of them was never flown, so it counts as a shortcut segment.
+            let every_step = self.options.record == Record::Every(1);
             (0..self.positions.len())
                 .map(|i| {
-                    obstacles.shortcut(
-                        &trajectory.path(i),
-                        self.planner.limits()[i].safety_radius,
-                        params.shortcut_buffer,
-                    )
+                    let (path, r) = (trajectory.path(i), self.planner.limits()[i].safety_radius);
+                    if every_step {
+                        obstacles.shortcut(&path, r, params.shortcut_buffer)
+                    } else {
+                        obstacles.shortcut_samples(&path, r, params.shortcut_buffer)
+                    }
                 })
                 .collect()
         } else {

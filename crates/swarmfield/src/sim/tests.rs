@@ -94,6 +94,24 @@ fn issue_11_shortcut_keeps_buffer_is_null_without_a_shortcut() {
     assert_eq!(outcome.report.shortcut_keeps_buffer, None);
 }
 
+/// A path recorded every k-th step is a string of samples: a chord between two of them that
+/// was never flown cut through the trap's cup, and the shortcut, which keeps a single step as
+/// flown, called the result clear by its buffer.
+#[test]
+fn a_sampled_path_keeps_the_buffer_only_where_every_chord_does() {
+    let s = bundled("trap", Method::Full);
+    let sampled = |k| Simulation::new(&s, SimOptions { record: Record::Every(k), ..SimOptions::default() }).run();
+    let (every, sparse) = (sampled(1), sampled(1000));
+    assert!(every.report.success && sparse.report.success);
+    assert_eq!(every.report.shortcut_keeps_buffer, Some(true));
+    // Only the start and the goal are recorded: their chord goes through the cup.
+    assert_eq!(sparse.shortened[0].points.len(), 2);
+    assert!(sparse.shortened[0].min_clearance.is_some_and(|c| c < 0.0));
+    assert_eq!(sparse.report.shortcut_keeps_buffer, Some(false));
+    // Samples close enough together keep it.
+    assert_eq!(sampled(5).report.shortcut_keeps_buffer, Some(true));
+}
+
 /// Issue 16: a step the planner refuses ends the run as `planner_error` with the reason kept,
 /// where it used to be reported as `max_steps`.
 #[test]
