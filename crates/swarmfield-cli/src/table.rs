@@ -59,9 +59,17 @@ pub fn run_summary(r: &RunReport) -> String {
         let flown = r.drones.iter().filter(|d| d.trajectory_source.as_deref() == Some("flown")).count();
         // Inside the summary block, before its blank line.
         out.pop();
+        let left = match r.trajectory_conflicts_left {
+            Some(n) if n > 0 => format!(", {n} left"),
+            _ => String::new(),
+        };
+        let uncertified = match r.trajectory_uncertified.as_deref() {
+            Some(ids) if !ids.is_empty() => format!("  uncertified: {}", ids.join(", ")),
+            _ => String::new(),
+        };
         let _ = writeln!(
             out,
-            "timed {duration:.2} s  timed min separation {}  conflicts {}: {delayed} delayed, {flown} on the flown path\n",
+            "timed {duration:.2} s  timed min separation {}  conflicts {}: {delayed} delayed, {flown} on the flown path{left}{uncertified}\n",
             opt(r.trajectory_min_separation),
             r.trajectory_conflicts.unwrap_or(0),
         );

@@ -110,6 +110,16 @@ pub struct RunReport {
     /// Conflicting pairs found among the undelayed timed shortened paths, before resolution.
     #[serde(default)]
     pub trajectory_conflicts: Option<usize>,
+    /// Conflicting pairs left after resolution (`null`: no timed trajectory computed): pairs
+    /// of timed trajectories that come closer than the sum of their safety radii.
+    #[serde(default)]
+    pub trajectory_conflicts_left: Option<usize>,
+    /// The drones whose timed trajectory has no certificate of clearance from every obstacle
+    /// and world surface, by id (empty when every one has; `null`: no timed trajectory
+    /// computed). Such a trajectory may cut into an obstacle, a moving one above all (a start
+    /// delay moves a flown path in time against it).
+    #[serde(default)]
+    pub trajectory_uncertified: Option<Vec<String>>,
     /// Per-drone results.
     pub drones: Vec<DroneReport>,
     /// Formation slots: per formation drone, its slot index and goal (only with a formation).

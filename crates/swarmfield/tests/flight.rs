@@ -414,3 +414,27 @@ fn no_timed_trajectory_is_refined_past_the_piece_budget() {
     assert_eq!(out.report.collisions, 0);
     check_timed(&s, &out).unwrap();
 }
+
+/// The report names what the timing could not make safe: the drones whose timed trajectory has
+/// no clearance certificate and the pairs left in conflict, the same as the timed swarm holds
+/// (`timed.json`). On `tests/scenes/timed-moving.toml` d1's delayed flown path is uncertified
+/// against the moving cylinder; the report used to say nothing of it.
+#[test]
+fn the_report_names_the_uncertified_timed_trajectories() {
+    let path = format!("{}/tests/scenes/timed-moving.toml", env!("CARGO_MANIFEST_DIR"));
+    let s = Scenario::from_path(&path).unwrap();
+    let out = plan(&s);
+    let timed = out.timed.as_ref().expect("every step is recorded");
+    let ids: Vec<String> = timed.uncertified.iter().map(|&i| out.report.drones[i].id.clone()).collect();
+    assert_eq!(out.report.trajectory_uncertified.as_ref(), Some(&ids));
+    assert_eq!(out.report.trajectory_conflicts_left, Some(timed.conflicts_left));
+    assert!(!ids.is_empty(), "the scene exercises an uncertified trajectory");
+    // The flight itself was clear.
+    assert!(out.report.success && out.report.collisions == 0 && out.report.min_clearance.is_some_and(|c| c > 0.0));
+    let json = serde_json::to_value(&out.report).unwrap();
+    assert_eq!(json["trajectory_uncertified"], serde_json::json!(ids));
+    // A bundled scene with every trajectory certified names none.
+    let paper = plan(&scenario("paper"));
+    assert_eq!(paper.report.trajectory_uncertified, Some(Vec::new()));
+    assert_eq!(paper.report.trajectory_conflicts_left, Some(0));
+}

@@ -31,6 +31,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     let outcome = super::with_threads(threads, || Simulation::new(&scenario, options).run_with(&mut observers))?;
     below_home::warn(&scenario, &observers.1);
     warn_sampled_shortcut(args.record_every, &outcome);
+    warn_timed(&outcome.report);
     if let Some(dir) = &args.out {
         let kept = super::export::exports_in(dir);
         output::write_result_dir(dir, &scenario, &outcome, args.force).map_err(Failure::output)?;
@@ -74,13 +75,37 @@ fn warn_sampled_shortcut(record_every: usize, outcome: &swarmfield::PlanOutcome)
     if close.is_empty() {
         return;
     }
-    const MAX_NAMED: usize = 10;
-    let mut names = close.iter().take(MAX_NAMED).copied().collect::<Vec<_>>().join(", ");
-    if close.len() > MAX_NAMED {
-        names.push_str(&format!(" and {} more", close.len() - MAX_NAMED));
-    }
+    let names = named(&close);
     eprintln!(
         "warning: the shortened path of {names} comes within the shortcut buffer: with --record-every {record_every} \
          the shortcut joins recorded points whose chord was never flown; --record-every 1 gives a path that keeps it"
     );
+}
+
+/// The timed trajectories (`timed.json`, the exports) are made after the flight: says when
+/// some are not certified clear of the obstacles, or some pairs are left in conflict.
+fn warn_timed(report: &swarmfield::RunReport) {
+    if let Some(ids) = report.trajectory_uncertified.as_deref().filter(|ids| !ids.is_empty()) {
+        eprintln!(
+            "warning: the timed trajectories of {} are not certified clear of the obstacles \
+             (trajectory_uncertified); the flight itself is what the metrics checked",
+            named(ids)
+        );
+    }
+    if let Some(n) = report.trajectory_conflicts_left.filter(|&n| n > 0) {
+        eprintln!(
+            "warning: {n} pair(s) of timed trajectories are left closer than their safety radii allow \
+             (trajectory_conflicts_left); the flight itself is what the metrics checked"
+        );
+    }
+}
+
+/// Up to ten ids, and how many more.
+fn named(ids: &[impl AsRef<str>]) -> String {
+    const MAX_NAMED: usize = 10;
+    let mut names = ids.iter().take(MAX_NAMED).map(AsRef::as_ref).collect::<Vec<_>>().join(", ");
+    if ids.len() > MAX_NAMED {
+        names.push_str(&format!(" and {} more", ids.len() - MAX_NAMED));
+    }
+    names
 }

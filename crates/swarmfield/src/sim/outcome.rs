@@ -119,6 +119,8 @@ impl Simulation {
             report.trajectory_min_separation = t.min_separation;
             report.trajectory_duration_s = Some(t.duration_s);
             report.trajectory_conflicts = Some(t.conflicts_found);
+            report.trajectory_conflicts_left = Some(t.conflicts_left);
+            report.trajectory_uncertified = Some(t.uncertified.iter().map(|&i| self.ids[i].clone()).collect());
             for (d, tr) in report.drones.iter_mut().zip(&t.trajectories) {
                 d.trajectory_source = Some(tr.source.name().to_owned());
                 d.trajectory_start_delay_s = Some(tr.start_delay_s);
@@ -205,6 +207,8 @@ impl Simulation {
             trajectory_min_separation: None,
             trajectory_duration_s: None,
             trajectory_conflicts: None,
+            trajectory_conflicts_left: None,
+            trajectory_uncertified: None,
             drones,
             assignment: None,
             formation_error_rms: None,

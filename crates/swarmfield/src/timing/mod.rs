@@ -107,12 +107,14 @@ pub struct TimedSwarm {
     /// Conflicting pairs among the first choices (undelayed shortened paths, coarsest flown
     /// paths).
     pub conflicts_found: usize,
-    /// Conflicting pairs left (zero unless the flight itself came that close).
+    /// Conflicting pairs left (zero unless the flight itself came that close, or a delay the
+    /// resolution needed runs a flown path into a moving obstacle's way).
     pub conflicts_left: usize,
     /// Whether the work budget ran out and every drone flies its flown path.
     pub all_flown: bool,
-    /// Drones whose trajectory has no clearance certificate (only a flown path whose finest
-    /// smoothing still cuts into an obstacle: a flight that touched it).
+    /// Drones whose trajectory has no clearance certificate: a flown path whose finest
+    /// smoothing still cuts into an obstacle (a flight that touched it), or a flown path
+    /// delayed against a moving obstacle.
     pub uncertified: Vec<usize>,
     /// Minimum centre distance over all pairs within reach, over continuous time, certified
     /// (`None`: no pair within reach).
