@@ -17,26 +17,36 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// Subcommands.
+/// Subcommands. Each takes a negative number as a value (`--seed -1`), so the value's own
+/// rule names what is wrong with it, not clap's "unexpected argument".
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Plan one scenario and print a summary (exit 0: success, 1: not every drone arrived safely).
+    #[command(allow_negative_numbers = true)]
     Run(RunArgs),
     /// Run every method on one scenario (the paper's four and guided) and print one row per method.
+    #[command(allow_negative_numbers = true)]
     Compare(CompareArgs),
     /// Check a scenario file and list every problem.
+    #[command(allow_negative_numbers = true)]
     Validate(ValidateArgs),
     /// Time the planner on a synthetic swarm (N drones, M spheres, K neighbours each).
+    #[command(allow_negative_numbers = true)]
     Bench(BenchArgs),
     /// Write a random scenario of a named family (TOML), deterministic in the seed.
+    #[command(allow_negative_numbers = true)]
     Gen(GenArgs),
     /// Run many scenarios under one or more methods in parallel, appending JSON lines.
+    #[command(allow_negative_numbers = true)]
     Sweep(SweepArgs),
     /// Summarise sweep results per family and method (Markdown or CSV).
+    #[command(allow_negative_numbers = true)]
     Report(ReportArgs),
     /// Draw a result folder written by `run --out` (figures and the replay page).
+    #[command(allow_negative_numbers = true)]
     View(ViewArgs),
     /// Convert a result folder (`run --out DIR`) for other tools: csv, qgc-plan, waypoints-csv, json.
+    #[command(allow_negative_numbers = true)]
     Export(ExportArgs),
 }
 

@@ -350,6 +350,45 @@ fn a_sparsely_recorded_shortcut_says_when_a_chord_cuts_a_corner() {
 }
 
 #[test]
+fn a_negative_value_is_refused_by_its_flag_name() {
+    let paper = scenario("paper.toml");
+    let paper = paper.to_str().unwrap();
+    for (args, flag) in [
+        (&["run", paper, "--seed", "-1"][..], "--seed"),
+        (&["run", paper, "--threads", "-1"], "--threads"),
+        (&["bench", "--drones", "-3"], "--drones"),
+        (&["gen", "paper", "--size", "-5"], "size"),
+    ] {
+        let out = swarmfield().args(args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert!(stderr.contains(flag) && !stderr.contains("unexpected argument"), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
+fn two_outputs_on_one_file_are_refused_before_planning() {
+    let dir = tempfile::tempdir().unwrap();
+    let figure = dir.path().join("view.svg");
+    let same_file = dir.path().join(".").join("view.svg");
+    for (a, b) in [("--plot", "--html"), ("--plot", "--plot-convergence"), ("--plot-convergence", "--html")] {
+        let out = swarmfield()
+            .arg("run")
+            .arg(scenario("paper.toml"))
+            .arg(a)
+            .arg(&figure)
+            .arg(b)
+            .arg(&same_file)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{a} {b}");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert!(stderr.contains(a) && stderr.contains(b) && stderr.contains("a file of its own"), "{stderr}");
+        assert!(!figure.exists(), "nothing is written");
+    }
+}
+
+#[test]
 fn a_closed_stdout_is_not_a_panic() {
     // `swarmfield run --json | head -c 0`: the reader goes away before the JSON is written.
     use std::process::{Command as Std, Stdio};

@@ -234,7 +234,8 @@ impl<'a> ShortcutObstacles<'a> {
             points.push(path[j]);
             anchor = j;
         }
-        let length = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        // From +0: `Sum` of floats starts at -0, which a path of one point would report.
+        let length = points.windows(2).map(|w| w[0].distance(w[1])).fold(0.0, |a, b| a + b);
         let mut min_clearance: Option<Real> = None;
         let mut keeps_buffer = true;
         // A kept segment is clear by `buffer`: its minimum is most often found within the reach.
@@ -318,7 +319,7 @@ mod tests {
             points.push(path[j]);
             anchor = j;
         }
-        let length = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let length = points.windows(2).map(|w| w[0].distance(w[1])).fold(0.0, |a, b| a + b);
         let mut min_clearance: Option<Real> = None;
         let mut keeps_buffer = true;
         for (w, &is_flown) in points.windows(2).zip(&flown_step) {
@@ -478,6 +479,13 @@ mod tests {
             true
         });
         assert!(visited < 200, "the index visits {visited} of 2000 for a 35-long segment");
+    }
+
+    #[test]
+    fn a_path_of_one_point_has_length_plus_zero() {
+        let s = shortcut(&[Vec3::ONE], &[], 0.5, 0.2);
+        assert_eq!(s.points, vec![Vec3::ONE]);
+        assert!(s.length == 0.0 && s.length.is_sign_positive(), "{}", s.length);
     }
 
     #[test]

@@ -75,7 +75,28 @@ pub fn check_figures(figures: &FigureArgs, force: bool) -> Result<(), Failure> {
             check_image_name(flag, path)?;
         }
     }
-    for path in [&figures.plot, &figures.plot_convergence, &figures.html].into_iter().flatten() {
+    // Two outputs of one command on one file: the second would replace the first unasked.
+    let named =
+        [("--plot", &figures.plot), ("--plot-convergence", &figures.plot_convergence), ("--html", &figures.html)];
+    let named: Vec<(&str, &std::path::Path)> = named.iter().filter_map(|(f, p)| Some((*f, p.as_deref()?))).collect();
+    // The same file: the same name in the same (existing, canonical) folder.
+    let resolved = |p: &std::path::Path| {
+        let parent = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => std::path::Path::new("."),
+        };
+        Some(parent.canonicalize().ok()?.join(p.file_name()?))
+    };
+    let same = |a: &std::path::Path, b: &std::path::Path| a == b || resolved(a).is_some_and(|a| Some(a) == resolved(b));
+    for (k, &(flag, path)) in named.iter().enumerate() {
+        if let Some((other, _)) = named[..k].iter().find(|(_, p)| same(p, path)) {
+            return Err(Failure::input(anyhow::anyhow!(
+                "{other} and {flag} both name {}: each output needs a file of its own",
+                path.display()
+            )));
+        }
+    }
+    for (_, path) in named {
         crate::output::check_target(path, force).map_err(Failure::output)?;
     }
     Ok(())
