@@ -77,10 +77,13 @@ pub fn within_limits(t: &TimedTrajectory, limits: &PathLimits) -> bool {
 /// obstacle beyond `safety_radius`.
 fn chord_clear(o: &Obstacle, a: Vec3, b: Vec3, span: (Real, Real), margin: Real, clock: Clock) -> bool {
     let need = |d: Real| d - margin >= 0.0;
-    if o.sweep_clear(a, b, need) {
-        return true;
+    if clock == Clock::Timed && o.is_moving() {
+        // Where the obstacle is over those times: exact and cheap, and never below the
+        // clearance to all it sweeps, so the sweep (a search along its whole path, which a
+        // chord near that path makes long) could only agree or fail where this passes.
+        return need(o.step_clearance(a, b, span.0, span.1));
     }
-    clock == Clock::Timed && o.is_moving() && need(o.step_clearance(a, b, span.0, span.1))
+    o.sweep_clear(a, b, need)
 }
 
 fn curve_clear(
@@ -209,6 +212,30 @@ mod tests {
                 && ok(maxima[1], limits.max_accel)
                 && limits.max_jerk.is_none_or(|j| ok(maxima[2], j));
             proptest::prop_assert_eq!(within_limits(&t, &limits), expected);
+        }
+    }
+
+    #[test]
+    fn the_timed_certificate_agrees_with_dense_sampling_against_a_moving_cylinder() {
+        use crate::geometry::Cylinder;
+        // A drone flies along x while a cylinder crosses its line along y: how close they come
+        // depends on when the cylinder crosses (its start `y0`), which the timed clock sees.
+        let t = along_path(&[Vec3::ZERO, Vec3::X * 10.0], &[None], LIMITS, 1.0);
+        let end = t.end_time_s();
+        for y0 in [-9.0, -7.0, -6.0, -5.5, -5.0, -4.0, -2.0, 3.0] {
+            let o = Obstacle {
+                shape: Shape::Cylinder(Cylinder { base: Vec3::new(5.0, y0, -2.0), radius: 0.8, height: 4.0 }),
+                motion: Some(Motion::Velocity(Vec3::Y * 1.5)),
+            };
+            let sampled = (0..=20_000)
+                .map(|k| {
+                    let time = end * f64::from(k) / 20_000.0;
+                    o.shape.distance(t.position(time) - Vec3::Y * 1.5 * time).distance
+                })
+                .fold(f64::INFINITY, f64::min);
+            let certified = clear_of_obstacles(&t, std::slice::from_ref(&o), 0.5, Clock::Timed, end);
+            assert!(!certified || sampled >= 0.5 - 1e-9, "y0 {y0}: certified but sampled {sampled}");
+            assert!(certified || sampled < 0.5 + 1e-2, "y0 {y0}: not certified with sampled {sampled}");
         }
     }
 
