@@ -96,16 +96,22 @@ pub(super) fn motion(c: &mut Checker, base: &str, o: &ObstacleFile) -> Option<Op
 }
 
 /// The shape's reference point (`center` or `base`): required, except with waypoints, which
-/// give it (at `t = 0`); when both are given they must agree.
+/// give it (at `t = 0`); when both are given they must agree. Left out beside waypoints that
+/// are themselves invalid (`motion` is `None`, their problem already told), it is not a
+/// problem of its own.
 pub(super) fn reference_point(
     c: &mut Checker,
     base: &str,
     key: &str,
+    o: &ObstacleFile,
     value: Option<[f64; 3]>,
     motion: Option<&Option<Motion>>,
 ) -> Option<Vec3> {
     let path = format!("{base}.{key}");
     let origin = motion.and_then(Option::as_ref).and_then(Motion::waypoints_origin);
+    if value.is_none() && motion.is_none() && o.waypoints.is_some() {
+        return None;
+    }
     match (value, origin) {
         (None, Some(o)) => Some(o),
         (Some(v), Some(o)) => {
@@ -126,7 +132,7 @@ pub(super) fn reference_point(
 
 /// `shape = "box"`: `center`, `size`.
 pub(super) fn cuboid(c: &mut Checker, base: &str, o: &ObstacleFile, motion: Option<&Option<Motion>>) -> Option<Shape> {
-    let center = reference_point(c, base, "center", o.center, motion);
+    let center = reference_point(c, base, "center", o, o.center, motion);
     let path = format!("{base}.size");
     let size = match o.size {
         None => {
@@ -149,7 +155,7 @@ pub(super) fn cylinder(
     o: &ObstacleFile,
     motion: Option<&Option<Motion>>,
 ) -> Option<Shape> {
-    let b = reference_point(c, base, "base", o.base, motion);
+    let b = reference_point(c, base, "base", o, o.base, motion);
     let radius = positive_length(c, format!("{base}.radius"), o.radius, "cylinder");
     let height = positive_length(c, format!("{base}.height"), o.height, "cylinder");
     Some(Shape::Cylinder(Cylinder { base: b?, radius: radius?, height: height? }))
