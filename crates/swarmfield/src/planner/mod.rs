@@ -489,6 +489,7 @@ impl Planner {
             }
             IndexKind::None => Neighbours::AllPairs,
         };
+        let max_radius = self.roster.max_radius();
         let ctx = StepContext {
             params: &self.params,
             field: &self.field,
@@ -497,7 +498,8 @@ impl Planner {
             neighbours,
             goals: &self.goals,
             limits: self.roster.limits(),
-            max_radius: self.roster.max_radius(),
+            max_radius,
+            uniform_radius: self.roster.uniform_radius(max_radius),
             moving: &self.schedule.moving_now,
             positions,
             velocities,

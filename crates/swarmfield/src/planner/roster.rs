@@ -48,6 +48,12 @@ impl Roster {
         self.limits.iter().map(|l| l.safety_radius).fold(0.0, Real::max)
     }
 
+    /// Whether every drone has the safety radius `largest` (the value of
+    /// [`Roster::max_radius`]).
+    pub(super) fn uniform_radius(&self, largest: Real) -> bool {
+        self.limits.iter().all(|l| l.safety_radius == largest)
+    }
+
     /// The position of drone `id`.
     fn index_of(&self, id: &str) -> Result<usize> {
         self.ids.iter().position(|known| known == id).ok_or_else(|| Error::InvalidParameter {

@@ -238,6 +238,9 @@ pub(super) struct StepContext<'a> {
     pub(super) limits: &'a [DroneLimits],
     /// The largest safety radius of any drone.
     pub(super) max_radius: Real,
+    /// Whether every drone has the safety radius `max_radius` (then a neighbour's radius is
+    /// not read from its limits).
+    pub(super) uniform_radius: bool,
     /// Moving obstacles at the current time.
     pub(super) moving: &'a MovingSnapshot,
     pub(super) positions: &'a [Vec3],
@@ -364,7 +367,8 @@ impl StepContext<'_> {
         let cut = (reach.drones + (field.safety_radius + self.max_radius)) * (1.0 + 1e-9);
         let cut_sq = cut * cut;
         let source = |k: usize, q: Vec3, sources: &mut Sources| {
-            let s = field.drone_source_of(i, p, k, q, self.limits[k].safety_radius);
+            let r_k = if self.uniform_radius { self.max_radius } else { self.limits[k].safety_radius };
+            let s = field.drone_source_of(i, p, k, q, r_k);
             if s.clearance <= reach.drones {
                 sources.push((k as u32, s));
             }
