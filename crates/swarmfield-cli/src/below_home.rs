@@ -7,11 +7,9 @@
 //! qgc-plan` refuses it unless `--allow-below-home` is given. A scene with a floor has its
 //! ground declared: its plans' homes are on the floor.
 
+use crate::table::MAX_NAMED;
 use swarmfield::Scenario;
 use swarmfield::sim::{Observer, StepView};
-
-/// At most this many drones are named by the warning; the rest are counted.
-const MAX_NAMED: usize = 10;
 
 /// Each drone's lowest `z` over the flight: an observer of the simulation, which sees every
 /// step's positions (the flight is linear between them, so its lowest point is one of them).

@@ -178,7 +178,7 @@ pub fn timed_json(scenario: &Scenario, outcome: &PlanOutcome, scenario_digest: &
         "conflicts_found": timed.conflicts_found,
         "conflicts_left": timed.conflicts_left,
         "all_flown": timed.all_flown,
-        "uncertified": timed.uncertified.iter().map(|&i| scenario.drones[i].id.clone()).collect::<Vec<_>>(),
+        "uncertified": outcome.report.trajectory_uncertified.as_deref().unwrap_or_default(),
         "drones": scenario.drones.iter().zip(&timed.trajectories).map(|(d, t)| {
             let mut v = serde_json::to_value(t).unwrap_or(serde_json::Value::Null);
             if let Some(obj) = v.as_object_mut() {

@@ -3,6 +3,19 @@
 use std::fmt::Write as _;
 use swarmfield::RunReport;
 
+/// At most this many drones are named in a line (a table's or a warning's); the rest are
+/// counted.
+pub const MAX_NAMED: usize = 10;
+
+/// `ids` joined by commas, the first [`MAX_NAMED`] of them, then how many more.
+pub fn named(ids: &[impl AsRef<str>]) -> String {
+    let mut names = ids.iter().take(MAX_NAMED).map(AsRef::as_ref).collect::<Vec<_>>().join(", ");
+    if ids.len() > MAX_NAMED {
+        names.push_str(&format!(" and {} more", ids.len() - MAX_NAMED));
+    }
+    names
+}
+
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(|| "-".to_owned(), |x| format!("{x:.3}"))
 }
@@ -64,7 +77,7 @@ pub fn run_summary(r: &RunReport) -> String {
             _ => String::new(),
         };
         let uncertified = match r.trajectory_uncertified.as_deref() {
-            Some(ids) if !ids.is_empty() => format!("  uncertified: {}", ids.join(", ")),
+            Some(ids) if !ids.is_empty() => format!("  uncertified: {}", named(ids)),
             _ => String::new(),
         };
         let _ = writeln!(

@@ -75,7 +75,7 @@ fn warn_sampled_shortcut(record_every: usize, outcome: &swarmfield::PlanOutcome)
     if close.is_empty() {
         return;
     }
-    let names = named(&close);
+    let names = crate::table::named(&close);
     eprintln!(
         "warning: the shortened path of {names} comes within the shortcut buffer: with --record-every {record_every} \
          the shortcut joins recorded points whose chord was never flown; --record-every 1 gives a path that keeps it"
@@ -89,7 +89,7 @@ fn warn_timed(report: &swarmfield::RunReport) {
         eprintln!(
             "warning: the timed trajectories of {} are not certified clear of the obstacles \
              (trajectory_uncertified); the flight itself is what the metrics checked",
-            named(ids)
+            crate::table::named(ids)
         );
     }
     if let Some(n) = report.trajectory_conflicts_left.filter(|&n| n > 0) {
@@ -98,14 +98,4 @@ fn warn_timed(report: &swarmfield::RunReport) {
              (trajectory_conflicts_left); the flight itself is what the metrics checked"
         );
     }
-}
-
-/// Up to ten ids, and how many more.
-fn named(ids: &[impl AsRef<str>]) -> String {
-    const MAX_NAMED: usize = 10;
-    let mut names = ids.iter().take(MAX_NAMED).map(AsRef::as_ref).collect::<Vec<_>>().join(", ");
-    if ids.len() > MAX_NAMED {
-        names.push_str(&format!(" and {} more", ids.len() - MAX_NAMED));
-    }
-    names
 }
