@@ -97,19 +97,19 @@ pub(super) fn motion(c: &mut Checker, base: &str, o: &ObstacleFile) -> Option<Op
 
 /// The shape's reference point (`center` or `base`): required, except with waypoints, which
 /// give it (at `t = 0`); when both are given they must agree. Left out beside waypoints that
-/// are themselves invalid (`motion` is `None`, their problem already told), it is not a
-/// problem of its own.
+/// are themselves invalid (`waypoints_given`, and `motion` is `None`: their problem is already
+/// told), it is not a problem of its own.
 pub(super) fn reference_point(
     c: &mut Checker,
     base: &str,
     key: &str,
-    o: &ObstacleFile,
     value: Option<[f64; 3]>,
     motion: Option<&Option<Motion>>,
+    waypoints_given: bool,
 ) -> Option<Vec3> {
     let path = format!("{base}.{key}");
     let origin = motion.and_then(Option::as_ref).and_then(Motion::waypoints_origin);
-    if value.is_none() && motion.is_none() && o.waypoints.is_some() {
+    if value.is_none() && motion.is_none() && waypoints_given {
         return None;
     }
     match (value, origin) {
@@ -132,7 +132,7 @@ pub(super) fn reference_point(
 
 /// `shape = "box"`: `center`, `size`.
 pub(super) fn cuboid(c: &mut Checker, base: &str, o: &ObstacleFile, motion: Option<&Option<Motion>>) -> Option<Shape> {
-    let center = reference_point(c, base, "center", o, o.center, motion);
+    let center = reference_point(c, base, "center", o.center, motion, o.waypoints.is_some());
     let path = format!("{base}.size");
     let size = match o.size {
         None => {
@@ -155,7 +155,7 @@ pub(super) fn cylinder(
     o: &ObstacleFile,
     motion: Option<&Option<Motion>>,
 ) -> Option<Shape> {
-    let b = reference_point(c, base, "base", o, o.base, motion);
+    let b = reference_point(c, base, "base", o.base, motion, o.waypoints.is_some());
     let radius = positive_length(c, format!("{base}.radius"), o.radius, "cylinder");
     let height = positive_length(c, format!("{base}.height"), o.height, "cylinder");
     Some(Shape::Cylinder(Cylinder { base: b?, radius: radius?, height: height? }))

@@ -409,7 +409,8 @@ fn obstacle(c: &mut Checker, j: usize, o: &ObstacleFile) -> Option<Obstacle> {
     let motion = super::shapes::motion(c, &base, o);
     let shape = match o.shape.as_deref().unwrap_or("sphere") {
         "sphere" => {
-            let center = super::shapes::reference_point(c, &base, "center", o, o.center, motion.as_ref());
+            let center =
+                super::shapes::reference_point(c, &base, "center", o.center, motion.as_ref(), o.waypoints.is_some());
             let radius = match o.radius {
                 None => {
                     c.push(format!("{base}.radius"), "(missing)", "is required for a sphere");
