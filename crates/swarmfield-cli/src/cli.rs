@@ -204,13 +204,18 @@ pub struct ExportArgs {
     /// RESULT_DIR.
     #[arg(short = 'o', long = "output", value_name = "PATH")]
     pub output: Option<PathBuf>,
-    /// Sampling rate of the csv format (Hz).
-    #[arg(long, default_value_t = 20.0)]
-    pub rate: f64,
+    /// Sampling rate of the csv format (Hz) [default: 20].
+    #[arg(long)]
+    pub rate: Option<f64>,
     /// qgc-plan: export a scene without a floor whose flight goes below z = 0 (below the
     /// plans' home); without it such a scene is refused.
     #[arg(long)]
     pub allow_below_home: bool,
+    /// Export timed trajectories that are not safe to fly: drones without a clearance
+    /// certificate, or pairs left in conflict (`timed.json`'s `uncertified` and
+    /// `conflicts_left`); without it such a result is refused (the json export always writes).
+    #[arg(long)]
+    pub allow_uncertified: bool,
     /// Replace an existing output.
     #[arg(long)]
     pub force: bool,

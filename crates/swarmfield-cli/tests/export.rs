@@ -373,6 +373,76 @@ fn export_never_overwrites_without_force_and_rejects_bad_flags() {
     swarmfield().arg("export").arg(dir.join("missing")).args(["--format", "csv"]).assert().code(2);
 }
 
+/// Trajectories the timing could not certify are what a drone would fly, so the flight formats
+/// refuse them unless asked (`--allow-uncertified`); the json export, the whole result with its
+/// flags, always writes. On `tests/scenes/timed-moving.toml` d1's timed trajectory has no
+/// clearance certificate against the moving cylinder.
+#[test]
+fn export_refuses_uncertified_trajectories_unless_asked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("res");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../swarmfield/tests/scenes/timed-moving.toml");
+    swarmfield().arg("run").arg(&scene).arg("--out").arg(&dir).assert().success();
+    assert_eq!(read_json(&dir.join("timed.json"))["uncertified"], serde_json::json!(["d1"]));
+    let formats: [&[&str]; 3] =
+        [&["--format", "csv"], &["--format", "waypoints-csv"], &["--format", "qgc-plan", "--origin", "47,8,400"]];
+    for format in formats {
+        let out = swarmfield().arg("export").arg(&dir).args(format).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{format:?}: {stderr}");
+        assert!(stderr.contains("d1") && stderr.contains("--allow-uncertified"), "{format:?}: {stderr}");
+        swarmfield().arg("export").arg(&dir).args(format).arg("--allow-uncertified").assert().success();
+    }
+    swarmfield().arg("export").arg(&dir).args(["--format", "crazyswarm"]).assert().code(2);
+    swarmfield().arg("export").arg(&dir).args(["--format", "json"]).assert().success();
+    // A certified result needs no flag.
+    let (_tmp, swap) = result_dir();
+    swarmfield().arg("export").arg(&swap).args(["--format", "crazyswarm"]).assert().success();
+}
+
+/// `--force` replaces an earlier export, never what the export reads nor a user's other files.
+#[test]
+fn export_force_never_replaces_the_result_folder_or_foreign_files() {
+    let (tmp, dir) = result_dir();
+    let before = tree(&dir);
+    let export = |extra: &[&std::ffi::OsStr]| swarmfield().arg("export").arg(&dir).args(extra).output().unwrap();
+    let os = |s: &str| std::ffi::OsString::from(s);
+    let cases: [(Vec<std::ffi::OsString>, i32); 4] = [
+        (vec![os("--format"), os("json"), os("-o"), dir.join("timed.json").into(), os("--force")], 2),
+        (vec![os("--format"), os("csv"), os("-o"), dir.join("trajectories.csv").into(), os("--force")], 2),
+        (vec![os("--format"), os("crazyswarm"), os("-o"), dir.clone().into(), os("--force")], 2),
+        (vec![os("--format"), os("crazyswarm"), os("-o"), tmp.path().into(), os("--force")], 2),
+    ];
+    for (args, code) in &cases {
+        let args: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
+        let out = export(&args);
+        assert_eq!(out.status.code(), Some(*code), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(tree(&dir), before, "{args:?}: the result folder is untouched");
+    }
+    // A folder of the user's with a file of its own is not replaced, even with --force.
+    let mine = tmp.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), "keep me").unwrap();
+    let out = swarmfield()
+        .arg("export")
+        .arg(&dir)
+        .args(["--format", "waypoints-csv", "--force", "-o"])
+        .arg(&mine)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read_to_string(mine.join("notes.txt")).unwrap(), "keep me");
+    // An earlier export of the same format is replaced.
+    let earlier = tmp.path().join("earlier");
+    for _ in 0..2 {
+        swarmfield().arg("export").arg(&dir).args(["--format", "waypoints-csv", "--force", "-o"]).arg(&earlier).assert().success();
+    }
+    // --rate is the csv format's alone.
+    for format in ["json", "crazyswarm", "waypoints-csv"] {
+        swarmfield().arg("export").arg(&dir).args(["--format", format, "--rate", "50"]).assert().code(2);
+    }
+}
+
 /// A result folder damaged by `damage`, then exported: exit 2 and every fragment of `expect`
 /// in the message.
 fn refused(what: &str, damage: impl Fn(&Path), expect: &[&str]) {

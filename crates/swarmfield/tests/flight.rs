@@ -10,6 +10,7 @@ use std::fmt::Write as _;
 use swarmfield::math::Vec3;
 use swarmfield::scenario::Format;
 use swarmfield::timing::blend::{PathLimits, along_path};
+use swarmfield::timing::certify::within_limits;
 use swarmfield::timing::{LIMIT_TOLERANCE, MAX_PIECES, PathSource, separation::min_separation};
 use swarmfield::{Method, Planner, Scenario, SimOptions, Simulation, plan};
 
@@ -413,6 +414,26 @@ fn no_timed_trajectory_is_refined_past_the_piece_budget() {
     let out = plan(&s);
     assert_eq!(out.report.collisions, 0);
     check_timed(&s, &out).unwrap();
+}
+
+/// A flown path that no level certifies clear falls back to the finest level within the
+/// limits, never past them: on `tests/scenes/jerk-moving.toml` (a jerk limit, a moving
+/// cylinder) d2 used to fly its raw flight, 383 pieces with a jerk of 240 against 8.
+#[test]
+fn an_uncertified_flown_path_keeps_the_jerk_limit() {
+    let path = format!("{}/tests/scenes/jerk-moving.toml", env!("CARGO_MANIFEST_DIR"));
+    let s = Scenario::from_path(&path).unwrap();
+    let out = plan(&s);
+    let timed = out.timed.as_ref().expect("every step is recorded");
+    let jerk = s.params.max_jerk.expect("the scene has a jerk limit");
+    for (i, t) in timed.trajectories.iter().enumerate() {
+        let own = s.drones[i].limits;
+        let limits = PathLimits { max_speed: own.max_speed, max_accel: own.max_accel, max_jerk: Some(jerk) };
+        assert!(within_limits(t, &limits), "{}: jerk {} against {jerk}", s.drones[i].id, t.max_derivative(3));
+        assert!(t.pieces.len() <= MAX_PIECES, "{}: {} pieces", s.drones[i].id, t.pieces.len());
+    }
+    // What the test is about: a drone that no level certifies.
+    assert!(!timed.uncertified.is_empty());
 }
 
 /// The report names what the timing could not make safe: the drones whose timed trajectory has

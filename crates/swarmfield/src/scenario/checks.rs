@@ -41,12 +41,13 @@ pub fn point_problem(path: &str, point: Vec3) -> Option<Problem> {
     c.problems.into_iter().next()
 }
 
-/// The problem of a drone id at `path`, if any (1 to 64 characters, no comma or control
-/// character).
+/// The problem of a drone id at `path`, if any (1 to 64 characters, no comma, double quote or
+/// control character).
 ///
 /// ```
 /// use swarmfield::scenario::checks::id_problem;
 /// assert!(id_problem("id", "scout-1").is_none() && id_problem("id", "a,b").is_some());
+/// assert!(id_problem("id", "\"x").is_some());
 /// ```
 #[must_use]
 pub fn id_problem(path: &str, id: &str) -> Option<Problem> {

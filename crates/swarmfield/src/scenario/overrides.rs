@@ -16,6 +16,7 @@ use super::keys::{Node, join};
 use super::tree::{Segment, TomlNode, segments};
 use crate::error::Problem;
 use std::fmt;
+use toml::de::DeValue;
 
 /// Prefix of the path of a problem that comes from an override.
 const ORIGIN: &str = "--set";
@@ -118,8 +119,30 @@ pub(super) fn json_values(overrides: &[Override], sources: &[String]) -> Vec<Res
     toml_values(overrides, sources)
         .into_iter()
         .zip(overrides)
-        .map(|(v, o)| v.and_then(|node| node.decode().map_err(|e| o.problem(format!("cannot be used here: {e}")))))
+        .map(|(v, o)| {
+            v.and_then(|node| {
+                // JSON has no NaN or infinity: decoded, they would become null, which reads as
+                // a key left out (its default) instead of the value refused.
+                if non_finite(node.get_ref()) {
+                    return Err(o.problem("every number must be finite"));
+                }
+                node.decode().map_err(|e| o.problem(format!("cannot be used here: {e}")))
+            })
+        })
         .collect()
+}
+
+/// Whether a TOML value holds a NaN or an infinite float, at any depth.
+fn non_finite(v: &DeValue<'_>) -> bool {
+    match v {
+        DeValue::Float(f) => {
+            let text = f.as_str().replace('_', "");
+            !text.parse::<f64>().is_ok_and(f64::is_finite)
+        }
+        DeValue::Array(a) => a.iter().any(|x| non_finite(x.get_ref())),
+        DeValue::Table(t) => t.values().any(|x| non_finite(x.get_ref())),
+        _ => false,
+    }
 }
 
 /// Where the problems of the applied overrides are reported: the shallowest path each one
@@ -230,6 +253,20 @@ mod tests {
         let o = Override::parse(" drones[2].goal = [1, 2, 3] ").unwrap();
         assert_eq!((o.key(), o.value()), ("drones[2].goal", "[1, 2, 3]"));
         assert_eq!(Override::parse(r#"planner."odd key"=1"#).unwrap().key(), r#"planner."odd key""#);
+    }
+
+    #[test]
+    fn a_non_finite_number_is_refused_on_a_json_document_not_dropped() {
+        // Through JSON a NaN would become null, which reads as the key left out.
+        for arg in ["planner.dt=nan", "planner.max_speed=+inf", "drones[0].goal=[-inf, 0, 5]", "planner={ dt = nan }"] {
+            let doc = json!({ "planner": { "dt": 0.02, "max_speed": 1.0 }, "drones": [{ "goal": [1, 2, 3] }] });
+            let (after, problems, _) = apply_json(doc.clone(), &[arg]);
+            assert_eq!(after, doc, "{arg}: nothing is applied");
+            assert_eq!(problems.len(), 1, "{arg}");
+            assert!(problems[0].path.starts_with("--set ") && problems[0].rule.contains("finite"), "{arg}: {problems:?}");
+        }
+        let (after, problems, _) = apply_json(json!({ "planner": {} }), &["planner.dt=1_0.5e-1"]);
+        assert!(problems.is_empty() && after["planner"]["dt"] == json!(1.05), "{problems:?}");
     }
 
     #[test]

@@ -451,10 +451,11 @@ fn drone(c: &mut Checker, i: usize, d: &DroneFile, has_formation: bool, defaults
     Some(Drone { id, start: start?, goal: goal?, limits })
 }
 
-/// Why `id` is not a drone id, if it is not.
+/// Why `id` is not a drone id, if it is not. The csv outputs write ids as they are, so an id
+/// holds none of the characters that a csv field would have to quote.
 pub(super) fn id_rule(id: &str) -> Option<&'static str> {
-    (id.is_empty() || id.len() > 64 || id.chars().any(|ch| ch.is_control() || ch == ','))
-        .then_some("must be 1 to 64 characters with no comma or control character")
+    (id.is_empty() || id.len() > 64 || id.chars().any(|ch| ch.is_control() || ch == ',' || ch == '"'))
+        .then_some("must be 1 to 64 characters with no comma, double quote or control character")
 }
 
 /// A drone's own limits under `base` (`drones[i]`): `safety_radius`, `max_speed` and

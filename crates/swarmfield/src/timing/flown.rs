@@ -166,7 +166,8 @@ impl<'a> FlownSet<'a> {
         flown_path(&self.flights[i], m, self.lag, &self.limits[i], uniform, |t| self.uncleared(i, t))
     }
 
-    /// The coarsest level of drone `i` that is certified clear (the finest when none is);
+    /// The coarsest level of drone `i` that is certified clear (when none is, the finest within
+    /// the limits);
     /// `uniform` is its smoothed path at the spacing of level 0, when computed.
     fn first_certified(&self, i: usize, mut uniform: Option<(TimedTrajectory, usize)>) -> Base {
         let mut level = 0;
@@ -176,7 +177,11 @@ impl<'a> FlownSet<'a> {
             if certified {
                 return Base { level, path, certified };
             }
-            last = Some(Base { level, path, certified });
+            // The last resort is the finest level within the limits: a finer one may break a
+            // jerk limit that the coarsest keeps (its spacing was widened for it).
+            if last.is_none() || within_limits(&path, &self.limits[i]) {
+                last = Some(Base { level, path, certified });
+            }
             level += 1;
         }
         last.unwrap_or_else(|| Base {

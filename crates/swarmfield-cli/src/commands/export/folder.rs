@@ -38,6 +38,10 @@ struct TimedFile {
     version: u32,
     scenario_digest: Option<String>,
     drones: Option<Vec<TimedDrone>>,
+    #[serde(default)]
+    conflicts_left: usize,
+    #[serde(default)]
+    uncertified: Vec<String>,
 }
 
 /// The flown trajectory of one drone, as `trajectories.csv` holds it.
@@ -52,6 +56,10 @@ pub struct Flown {
 pub struct ResultDir {
     pub scenario: Scenario,
     pub timed: Vec<TimedDrone>,
+    /// Pairs of timed trajectories the timing left in conflict (`timed.json`).
+    pub conflicts_left: usize,
+    /// Drones whose timed trajectory has no clearance certificate (`timed.json`).
+    pub uncertified: Vec<String>,
     pub flown: Vec<Flown>,
     pub metrics: Value,
     pub via_points: Value,
@@ -123,7 +131,12 @@ impl ResultDir {
             ));
         }
         let timed =
-            file.drones.ok_or_else(|| bad(&timed_path, "no timed trajectories (the run recorded no trajectory)"))?;
+            file.drones.ok_or_else(|| {
+            bad(
+                &timed_path,
+                "no timed trajectories: they are made only from a flight recorded at every step (`run --out` without --record-every)",
+            )
+        })?;
         let timed_ids: Vec<String> = timed.iter().map(|d| d.id.clone()).collect();
         same_drones(&timed_path, "drones", &timed_ids, &ids)?;
         for (i, (d, s)) in timed.iter().zip(&scenario.drones).enumerate() {
@@ -140,7 +153,8 @@ impl ResultDir {
         same_drones(&via_path, "drones", &json_ids(&via_path, &via_points)?, &ids)?;
 
         let flown = read_flown(&path("trajectories.csv"), &scenario, steps)?;
-        Ok(Self { scenario, timed, flown, metrics, via_points })
+        let (conflicts_left, uncertified) = (file.conflicts_left, file.uncertified);
+        Ok(Self { scenario, timed, conflicts_left, uncertified, flown, metrics, via_points })
     }
 
     /// Time until the last drone is at rest (s).

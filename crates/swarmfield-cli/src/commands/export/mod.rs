@@ -15,7 +15,11 @@
 //! - `json`: the whole result in one object with a `version` (default `RESULT_DIR/result.json`).
 //!
 //! Every output is staged next to its target and moved into place with one rename; an
-//! existing output is only replaced with `--force`.
+//! existing output is only replaced with `--force`, and never when it is the result folder,
+//! holds it or is one of its files, nor a folder holding anything but that format's files.
+//!
+//! The flight formats (all but `json`) refuse a result whose timing left a drone without its
+//! clearance certificate or a pair in conflict, unless `--allow-uncertified`.
 //!
 //! **Precision.** `csv`, `waypoints-csv` and `qgc-plan` write fixed precision, so that a file
 //! never shows binary noise such as `4.999999999999999` for 5: positions, altitudes and lengths
@@ -42,6 +46,8 @@ use swarmfield::math::Vec3;
 
 /// Most rows the `csv` export writes (about 5 GB of text).
 const MAX_CSV_ROWS: f64 = 5.0e7;
+/// `--rate` of the csv format when none is given (Hz).
+const DEFAULT_RATE_HZ: f64 = 20.0;
 /// Highest `--rate` (Hz): one sample per millisecond, the resolution of the time column.
 const MAX_RATE_HZ: f64 = 1000.0;
 /// Decimals of metres, seconds and metres per second: mm, ms, mm/s.
@@ -69,6 +75,71 @@ impl Format {
     fn default_output(self, dir: &Path) -> PathBuf {
         dir.join(self.default_name())
     }
+
+    /// The extension of the files a folder format writes (`None`: the format writes one file).
+    fn folder_extension(self) -> Option<&'static str> {
+        match self {
+            Self::Crazyswarm | Self::WaypointsCsv => Some("csv"),
+            Self::QgcPlan => Some("plan"),
+            Self::Csv | Self::Json => None,
+        }
+    }
+}
+
+/// Why `result`'s timed trajectories are not safe to fly, if they are not: drones without a
+/// clearance certificate, pairs left in conflict.
+fn uncertified(result: &ResultDir) -> Option<String> {
+    let mut why = Vec::new();
+    if !result.uncertified.is_empty() {
+        why.push(format!(
+            "the timed trajectories of {} are not certified clear of the obstacles",
+            crate::table::named(&result.uncertified)
+        ));
+    }
+    if result.conflicts_left > 0 {
+        why.push(format!("{} pair(s) of timed trajectories come closer than their safety radii", result.conflicts_left));
+    }
+    (!why.is_empty()).then(|| why.join("; "))
+}
+
+/// Refuses (bad input) an output that would replace the result folder being read, a folder
+/// holding it, or one of its own files.
+fn refuse_own_files(result_dir: &Path, target: &Path) -> Result<(), Failure> {
+    let canonical = |p: &Path| -> Option<PathBuf> {
+        p.canonicalize().ok().or_else(|| {
+            let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            Some(parent.canonicalize().ok()?.join(p.file_name()?))
+        })
+    };
+    let (Some(dir), Some(out)) = (canonical(result_dir), canonical(target)) else { return Ok(()) };
+    let own = out.parent() == Some(dir.as_path())
+        && out.file_name().and_then(|n| n.to_str()).is_some_and(|n| crate::output::RESULT_FILES.contains(&n));
+    if dir.starts_with(&out) || own {
+        return Err(Failure::input(anyhow!(
+            "{}: is the result folder this export reads, or holds it or one of its files; write the export elsewhere",
+            target.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses (output error) to replace a folder that holds anything but the `.ext` files a
+/// folder export writes: `--force` replaces an earlier export, never the user's other files.
+fn refuse_foreign_entries(target: &Path, ext: &str) -> Result<(), Failure> {
+    let Ok(entries) = fs::read_dir(target) else { return Ok(()) };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let ours = entry.file_type().is_ok_and(|t| t.is_file()) && path.extension().is_some_and(|e| e == ext);
+        if !ours {
+            return Err(Failure::output(anyhow!(
+                "{}: holds {}, which is not a .{ext} file of this export; --force replaces only a folder of them \
+                 (choose another folder, or remove it)",
+                target.display(),
+                path.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The exports an earlier `export` left in the result folder `dir` under their default names.
@@ -90,16 +161,29 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
     if args.end.is_some() && format != Format::QgcPlan {
         return Err(Failure::input(anyhow!("--end applies only to --format qgc-plan")));
     }
-    if format == Format::Csv && !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= MAX_RATE_HZ) {
-        return Err(Failure::input(anyhow!(
-            "--rate {}: must be a number in (0, {MAX_RATE_HZ}] Hz (times are written to the millisecond)",
-            args.rate
-        )));
-    }
+    let rate = match (args.rate, format) {
+        (Some(rate), Format::Csv) if !(rate.is_finite() && rate > 0.0 && rate <= MAX_RATE_HZ) => {
+            return Err(Failure::input(anyhow!(
+                "--rate {rate}: must be a number in (0, {MAX_RATE_HZ}] Hz (times are written to the millisecond)"
+            )));
+        }
+        (Some(_), Format::Csv) | (None, _) => args.rate.unwrap_or(DEFAULT_RATE_HZ),
+        (Some(_), _) => return Err(Failure::input(anyhow!("--rate applies only to --format csv"))),
+    };
     if args.allow_below_home && format != Format::QgcPlan {
         return Err(Failure::input(anyhow!("--allow-below-home applies only to --format qgc-plan")));
     }
     let result = ResultDir::load(&args.result_dir)?;
+    // The flight formats are what a drone flies: trajectories the timing could not certify are
+    // only exported on request (the json export is the whole result, flags included).
+    if format != Format::Json && !args.allow_uncertified {
+        if let Some(why) = uncertified(&result) {
+            return Err(Failure::input(anyhow!(
+                "{why} (timed.json): flying them is not safe; rerun with other settings (`run` says which), \
+                 or pass --allow-uncertified to export them anyway"
+            )));
+        }
+    }
     if format == Format::QgcPlan && !args.allow_below_home {
         let lowest = result.timed.iter().map(|d| d.trajectory.bounds().0.z);
         if let Some(&(id, z)) = below_home::below_home(&result.scenario, lowest).first() {
@@ -111,11 +195,11 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
         }
     }
     if format == Format::Csv {
-        let rows = (result.duration_s() * args.rate + 2.0) * result.timed.len() as f64;
+        let rows = (result.duration_s() * rate + 2.0) * result.timed.len() as f64;
         if rows > MAX_CSV_ROWS {
             return Err(Failure::input(anyhow!(
                 "--rate {}: {rows:.0} rows for {:.1} s and {} drones; at most {MAX_CSV_ROWS:.0} (lower the rate)",
-                args.rate,
+                rate,
                 result.duration_s(),
                 result.timed.len()
             )));
@@ -134,11 +218,15 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
         None
     };
     let target = args.output.clone().unwrap_or_else(|| format.default_output(&args.result_dir));
+    refuse_own_files(&args.result_dir, &target)?;
     if target.exists() && !args.force {
         return Err(Failure::output(anyhow!("{}: already exists; pass --force to replace it", target.display())));
     }
+    if let Some(ext) = format.folder_extension() {
+        refuse_foreign_entries(&target, ext)?;
+    }
     match format {
-        Format::Csv => write_file_atomic(&target, route::sampled_csv(&result, args.rate).as_bytes(), args.force),
+        Format::Csv => write_file_atomic(&target, route::sampled_csv(&result, rate).as_bytes(), args.force),
         Format::Json => {
             let text = serde_json::to_string_pretty(&result_json(&result)).map_err(Failure::output)?;
             write_file_atomic(&target, text.as_bytes(), args.force)
