@@ -260,6 +260,31 @@ fn figures_and_replay_page_are_written() {
     swarmfield().arg("view").arg(d.join("result")).arg("--html").arg(d.join("view.html")).assert().success();
     let view = std::fs::read_to_string(d.join("view.html")).unwrap();
     assert!(view.contains("\"d1\"") && view.contains("\"d2\""));
+    // It checks the folder as `export` does: a cut record or an edited scenario is refused
+    // (exit 2, naming the file), not drawn as if it were the run's.
+    let cut = d.join("cut");
+    swarmfield().arg("run").arg(scenario("gnron.toml")).arg("--out").arg(&cut).assert().success();
+    let csv = std::fs::read_to_string(cut.join("trajectories.csv")).unwrap();
+    let half: String = csv.lines().take(csv.lines().count() / 2).map(|l| format!("{l}\n")).collect();
+    std::fs::write(cut.join("trajectories.csv"), half).unwrap();
+    let out = swarmfield().arg("view").arg(&cut).arg("--html").arg(d.join("cut.html")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("trajectories.csv"));
+    assert!(!d.join("cut.html").exists());
+    // A run that recorded every 10th step has no timed trajectories, and is drawn.
+    let sparse = d.join("sparse");
+    swarmfield()
+        .arg("run")
+        .arg(scenario("gnron.toml"))
+        .args(["--record-every", "10", "--out"])
+        .arg(&sparse)
+        .assert()
+        .success();
+    swarmfield().arg("view").arg(&sparse).arg("--html").arg(d.join("sparse.html")).assert().success();
+    edit_first(&sparse.join("trajectories.csv"), |csv| {
+        csv.lines().take(csv.lines().count() - 1).map(|l| format!("{l}\n")).collect()
+    });
+    swarmfield().arg("view").arg(&sparse).arg("--html").arg(d.join("sparse.html")).arg("--force").assert().code(2);
     // Existing figures are kept without --force.
     let before = std::fs::read(d.join("conv.png")).unwrap();
     swarmfield()
@@ -755,4 +780,10 @@ fn issue14_classical_stops_stalled_instead_of_spending_its_budget() {
     // A method with escapes never stops stalled: the same scene arrives.
     let (code, escape) = run_json(&scenario("paper.toml"), &["--method", "escape"]);
     assert_eq!((code, escape["termination"].as_str()), (0, Some("all_reached")));
+}
+
+/// Rewrites the file at `path` with `change`.
+fn edit_first(path: &std::path::Path, change: impl Fn(&str) -> String) {
+    let text = std::fs::read_to_string(path).unwrap();
+    std::fs::write(path, change(&text)).unwrap();
 }

@@ -435,7 +435,13 @@ fn export_force_never_replaces_the_result_folder_or_foreign_files() {
     // An earlier export of the same format is replaced.
     let earlier = tmp.path().join("earlier");
     for _ in 0..2 {
-        swarmfield().arg("export").arg(&dir).args(["--format", "waypoints-csv", "--force", "-o"]).arg(&earlier).assert().success();
+        swarmfield()
+            .arg("export")
+            .arg(&dir)
+            .args(["--format", "waypoints-csv", "--force", "-o"])
+            .arg(&earlier)
+            .assert()
+            .success();
     }
     // --rate is the csv format's alone.
     for format in ["json", "crazyswarm", "waypoints-csv"] {

@@ -38,6 +38,15 @@ def test_overrides_meet_the_rules():
         sf.Scenario.load(SCENARIOS / "trap.toml", overrides=["planner.dt"])
 
 
+@pytest.mark.parametrize("override", ["planner.dt=nan", "planner.max_speed=inf", "drones[0].goal=[nan, 0, 5]"])
+def test_a_non_finite_override_is_refused_not_dropped(override):
+    # with_overrides goes through a JSON document, which has no NaN: it must not read as the
+    # key left out (the default) instead of the value refused.
+    sc = sf.Scenario.load(SCENARIOS / "trap.toml", overrides=["planner.dt=0.02"])
+    with pytest.raises(sf.ScenarioError, match="finite"):
+        sc.with_overrides([override])
+
+
 def test_generated_scenes_are_a_function_of_family_seed_and_options():
     a = sf.Scenario.generate("forest", 3, drones=4)
     b = sf.Scenario.generate("forest", 3, drones=4)

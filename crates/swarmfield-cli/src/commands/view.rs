@@ -14,6 +14,9 @@ pub fn run(args: &ViewArgs) -> Result<u8, Failure> {
         )));
     }
     check_figures(f, args.force)?;
+    // The rules `export` checks, as far as a drawing needs them: a cut or edited folder would
+    // be drawn as if it were the run's.
+    super::export::ResultDir::check_drawable(&args.result_dir)?;
     let scene = viz::scene_from_result_dir(&args.result_dir).map_err(Failure::input)?;
     write_figures(scene, f)?;
     Ok(exit::SUCCESS)

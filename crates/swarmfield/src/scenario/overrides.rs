@@ -263,7 +263,10 @@ mod tests {
             let (after, problems, _) = apply_json(doc.clone(), &[arg]);
             assert_eq!(after, doc, "{arg}: nothing is applied");
             assert_eq!(problems.len(), 1, "{arg}");
-            assert!(problems[0].path.starts_with("--set ") && problems[0].rule.contains("finite"), "{arg}: {problems:?}");
+            assert!(
+                problems[0].path.starts_with("--set ") && problems[0].rule.contains("finite"),
+                "{arg}: {problems:?}"
+            );
         }
         let (after, problems, _) = apply_json(json!({ "planner": {} }), &["planner.dt=1_0.5e-1"]);
         assert!(problems.is_empty() && after["planner"]["dt"] == json!(1.05), "{problems:?}");

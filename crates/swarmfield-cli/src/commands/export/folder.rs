@@ -103,6 +103,17 @@ fn same_drones(path: &Path, what: &str, found: &[String], ids: &[&str]) -> Resul
 impl ResultDir {
     /// Loads and checks the folder `dir` (see the module docs).
     pub fn load(dir: &Path) -> Result<Self, Failure> {
+        Self::read(dir, Need::Trajectories)
+    }
+
+    /// Checks the folder `dir` as [`Self::load`] does, but for what `view` draws: a run that
+    /// recorded every K-th step (`--record-every K`) has no timed trajectories and a sparser
+    /// `trajectories.csv`, which is then checked against K.
+    pub fn check_drawable(dir: &Path) -> Result<(), Failure> {
+        Self::read(dir, Need::Flight).map(|_| ())
+    }
+
+    fn read(dir: &Path, need: Need) -> Result<Self, Failure> {
         if !dir.is_dir() {
             return Err(Failure::input(anyhow!("{}: not a result folder (write one with `run --out`)", dir.display())));
         }
@@ -130,15 +141,20 @@ impl ResultDir {
                 "is not the scenario this folder was planned with (edited after `run --out`: its digest differs from timed.json's); rerun `run --out`",
             ));
         }
-        let timed =
-            file.drones.ok_or_else(|| {
-            bad(
-                &timed_path,
-                "no timed trajectories: they are made only from a flight recorded at every step (`run --out` without --record-every)",
-            )
-        })?;
+        let timed = match (file.drones, need) {
+            (Some(drones), _) => drones,
+            (None, Need::Flight) => Vec::new(),
+            (None, Need::Trajectories) => {
+                return Err(bad(
+                    &timed_path,
+                    "no timed trajectories: they are made only from a flight recorded at every step (`run --out` without --record-every)",
+                ));
+            }
+        };
         let timed_ids: Vec<String> = timed.iter().map(|d| d.id.clone()).collect();
-        same_drones(&timed_path, "drones", &timed_ids, &ids)?;
+        if need == Need::Trajectories || !timed.is_empty() {
+            same_drones(&timed_path, "drones", &timed_ids, &ids)?;
+        }
         for (i, (d, s)) in timed.iter().zip(&scenario.drones).enumerate() {
             check_trajectory(&d.trajectory, s.start)
                 .map_err(|rule| bad(&timed_path, format!("drones[{i}] ({:?}): {rule}", d.id)))?;
@@ -152,7 +168,8 @@ impl ResultDir {
         let via_points = read_json(&via_path)?;
         same_drones(&via_path, "drones", &json_ids(&via_path, &via_points)?, &ids)?;
 
-        let flown = read_flown(&path("trajectories.csv"), &scenario, steps)?;
+        let sparse = need == Need::Flight && timed.is_empty();
+        let flown = read_flown(&path("trajectories.csv"), &scenario, steps, sparse)?;
         let (conflicts_left, uncertified) = (file.conflicts_left, file.uncertified);
         Ok(Self { scenario, timed, conflicts_left, uncertified, flown, metrics, via_points })
     }
@@ -161,6 +178,15 @@ impl ResultDir {
     pub fn duration_s(&self) -> f64 {
         self.timed.iter().map(|d| d.trajectory.end_time_s()).fold(0.0, f64::max)
     }
+}
+
+/// What a reader of the folder needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Need {
+    /// The timed trajectories, so a flight recorded at every step (`export`).
+    Trajectories,
+    /// The flight as recorded, at every step or every K-th (`view`).
+    Flight,
 }
 
 /// The rules of one written timed trajectory.
@@ -200,8 +226,10 @@ fn check_trajectory(t: &TimedTrajectory, start: Vec3) -> Result<(), String> {
 
 /// Reads `trajectories.csv` (`time,drone,x,y,z,vx,vy,vz`) back per drone, checked: the header,
 /// `steps + 1` frames of one row per drone in scenario order, times increasing, finite numbers,
-/// the first frame at the scenario's starts.
-fn read_flown(path: &Path, scenario: &Scenario, steps: u64) -> Result<Vec<Flown>, Failure> {
+/// the first frame at the scenario's starts. With `sparse`, a record of every K-th step (`run
+/// --record-every K`): K is read from the second frame's time, and the frames must be the
+/// steps `0, K, 2K, ...` and the last one (none at all for K = 0).
+fn read_flown(path: &Path, scenario: &Scenario, steps: u64, sparse: bool) -> Result<Vec<Flown>, Failure> {
     const HEADER: &str = "time,drone,x,y,z,vx,vy,vz";
     let text = read_text(path)?;
     let mut lines = text.lines();
@@ -255,14 +283,31 @@ fn read_flown(path: &Path, scenario: &Scenario, steps: u64) -> Result<Vec<Flown>
         entry.velocity.push([numbers[4], numbers[5], numbers[6]]);
         rows += 1;
     }
-    let expected = (steps as usize + 1) * n;
+    let times = out.first().map_or(&[][..], |f| f.time.as_slice());
+    let frames = match times {
+        _ if !sparse => steps as usize + 1,
+        [_, second, ..] => {
+            let dt = scenario.params.dt;
+            let every = (second / dt).round();
+            if !(every >= 1.0 && (second - every * dt).abs() <= 1e-9 * second.max(1.0)) {
+                return Err(bad(path, format!("time {second} is not a whole number of steps of dt = {dt}")));
+            }
+            let every = every as u64;
+            (steps / every + 1 + u64::from(!steps.is_multiple_of(every))) as usize
+        }
+        // No frame at all is a run that recorded none (K = 0); one frame of a longer flight is
+        // a cut file.
+        [] => 0,
+        [_] if steps == 0 => 1,
+        [_] => 2,
+    };
+    let expected = frames * n;
     if rows != expected {
         return Err(bad(
             path,
             format!(
-                "line {}: {rows} rows, {expected} expected ({} steps of metrics.json plus the start, times {n} drones): the file is cut",
+                "line {}: {rows} rows, {expected} expected ({frames} frames for the {steps} steps of metrics.json, the start included, times {n} drones): the file is cut",
                 rows + 2,
-                steps
             ),
         ));
     }

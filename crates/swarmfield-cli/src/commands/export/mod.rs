@@ -37,7 +37,7 @@ use crate::below_home;
 use crate::cli::ExportArgs;
 use crate::exit::{self, Failure};
 use anyhow::{Context, Result, anyhow};
-use folder::ResultDir;
+pub use folder::ResultDir;
 use qgc::Origin;
 use serde_json::{Value, json};
 use std::fs;
@@ -97,7 +97,10 @@ fn uncertified(result: &ResultDir) -> Option<String> {
         ));
     }
     if result.conflicts_left > 0 {
-        why.push(format!("{} pair(s) of timed trajectories come closer than their safety radii", result.conflicts_left));
+        why.push(format!(
+            "{} pair(s) of timed trajectories come closer than their safety radii",
+            result.conflicts_left
+        ));
     }
     (!why.is_empty()).then(|| why.join("; "))
 }
@@ -176,13 +179,14 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
     let result = ResultDir::load(&args.result_dir)?;
     // The flight formats are what a drone flies: trajectories the timing could not certify are
     // only exported on request (the json export is the whole result, flags included).
-    if format != Format::Json && !args.allow_uncertified {
-        if let Some(why) = uncertified(&result) {
-            return Err(Failure::input(anyhow!(
-                "{why} (timed.json): flying them is not safe; rerun with other settings (`run` says which), \
-                 or pass --allow-uncertified to export them anyway"
-            )));
-        }
+    if format != Format::Json
+        && !args.allow_uncertified
+        && let Some(why) = uncertified(&result)
+    {
+        return Err(Failure::input(anyhow!(
+            "{why} (timed.json): flying them is not safe; rerun with other settings (`run` says which), \
+             or pass --allow-uncertified to export them anyway"
+        )));
     }
     if format == Format::QgcPlan && !args.allow_below_home {
         let lowest = result.timed.iter().map(|d| d.trajectory.bounds().0.z);
