@@ -105,7 +105,11 @@ pub fn wilson95(successes: usize, n: usize) -> (f64, f64) {
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
-    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    // Summed in sorted order, so the same lines in another order (a sweep on more threads
+    // appends them as they finish) give the same bits.
+    let mut sorted = v.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    (!v.is_empty()).then(|| sorted.iter().sum::<f64>() / v.len() as f64)
 }
 
 /// Nearest-rank 95th percentile.
@@ -253,6 +257,16 @@ mod tests {
         assert!(hi > 0.1 && hi < 0.2);
         let (lo, hi) = wilson95(20, 20);
         assert!(lo > 0.8 && (hi - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_mean_does_not_depend_on_the_order_of_the_lines() {
+        // 0.1 + 0.2 + 0.3 and 0.3 + 0.2 + 0.1 differ in the last bit as plain sums.
+        let v = [0.1, 0.2, 0.3, 1e-17, 7.0];
+        let reversed: Vec<f64> = v.iter().rev().copied().collect();
+        assert_ne!((0.1f64 + 0.2) + 0.3, (0.3f64 + 0.2) + 0.1);
+        assert_eq!(mean(&v).map(f64::to_bits), mean(&reversed).map(f64::to_bits));
+        assert_eq!(mean(&[]), None);
     }
 
     #[test]
