@@ -8,20 +8,24 @@ use swarmfield::math::Vec3;
 use swarmfield::timing::TimedTrajectory;
 
 /// `time,drone,x,y,z,vx,vy,vz` every `1 / rate` s from 0 to the swarm's duration, and at the
-/// duration itself. A sample whose time rounds to the same millisecond as the next one (the
-/// last grid point just before the duration) is left out, so times strictly increase.
+/// duration itself. Each row is the trajectory at the time it prints, the sample's time rounded
+/// to the millisecond (at `--rate 7` the grid `k / 7` s is not), so time and position agree to
+/// the printed precision. A sample whose time rounds to the same millisecond as the next one
+/// (the last grid point just before the duration) is left out, so times strictly increase.
 pub fn sampled_csv(r: &ResultDir, rate_hz: f64) -> String {
     let end = r.duration_s();
-    let samples: Vec<Vec<(f64, Vec3, Vec3)>> = r.timed.iter().map(|d| d.trajectory.sample(rate_hz, end)).collect();
-    let times: Vec<String> =
-        samples.first().map(|s| s.iter().map(|&(t, _, _)| fixed(t, METRE_DECIMALS)).collect()).unwrap_or_default();
+    let scale = 10f64.powi(METRE_DECIMALS as i32);
+    let mut times: Vec<f64> = r
+        .timed
+        .first()
+        .map(|d| d.trajectory.sample(rate_hz, end).iter().map(|&(t, _, _)| (t * scale).round() / scale).collect())
+        .unwrap_or_default();
+    times.dedup();
     let mut csv = String::from("time,drone,x,y,z,vx,vy,vz\n");
-    for (k, time) in times.iter().enumerate() {
-        if times.get(k + 1) == Some(time) {
-            continue;
-        }
-        for (d, s) in r.timed.iter().zip(&samples) {
-            let (_, p, v) = s[k];
+    for &t in &times {
+        let time = fixed(t, METRE_DECIMALS);
+        for d in &r.timed {
+            let (p, v) = (d.trajectory.position(t), d.trajectory.velocity(t));
             let _ = writeln!(csv, "{time},{},{},{}", d.id, fixed_point(p), fixed_point(v));
         }
     }
