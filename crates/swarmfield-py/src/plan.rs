@@ -44,7 +44,7 @@ pub(crate) fn configured(
 pub(crate) fn parse_method(name: &str) -> PyResult<Method> {
     Method::from_name(name).ok_or_else(|| {
         ScenarioError::new_err(format!(
-            "method {name:?}: must be one of \"classical\", \"modified\", \"escape\", \"full\""
+            "method {name:?}: must be one of \"classical\", \"modified\", \"escape\", \"full\", \"guided\""
         ))
     })
 }

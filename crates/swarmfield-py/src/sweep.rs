@@ -6,7 +6,7 @@
 //! (1-based) of `n` contiguous, equal parts, `((k - 1) J / n) .. (k J / n)` of `J` jobs, so
 //! shards driven by a Slurm array, Ray or Dask concatenate into the whole. Each row is the
 //! `run --json` report of its job plus `family` and `seed`; rows come back in job order. As on
-//! the command line, only `full` records its flight (its shortcut needs it), so the other
+//! the command line, only `full` and `guided` record their flight (their shortcut needs it), so the other
 //! methods' `trajectory_*` keys are `None`.
 
 use crate::ScenarioError;

@@ -66,7 +66,7 @@ class Scenario:
         overrides: Optional[Sequence[str]] = None,
     ) -> "Scenario":
         """A random scene of a family (``paper``, ``gnron``, ``trap``, ``forest``, ``swap``,
-        ``corridor``), as ``swarmfield gen`` writes it: a function of (family, seed, options)."""
+        ``corridor``, ``window``, ``cup`` or ``sphere``), as ``swarmfield gen`` writes it: a function of (family, seed, options)."""
     def with_overrides(self, overrides: Sequence[str]) -> "Scenario":
         """The same scenario with ``overrides`` applied and validated again."""
     @property
@@ -120,7 +120,7 @@ class PlanResult:
     def success(self) -> bool: ...
     @property
     def shortened(self) -> List[npt.NDArray[np.float64]]:
-        """Each drone's shortened via-points ``(K, 3)`` (``full`` only; empty otherwise)."""
+        """Each drone's shortened via-points ``(K, 3)`` (``full`` and ``guided``; empty otherwise)."""
     @property
     def escapes(self) -> List[Dict[str, Any]]:
         """Every escape that started: ``drone`` (index), ``step``, ``position``, ``direction``."""
@@ -151,11 +151,12 @@ class Planner:
         for k in range(res.report["steps"]):
             v = p.command(x, v, t)
             x = x + v * dt
-            t += dt            # or t = (k + 1) * dt
+            t += dt            # the simulation's clock, summed
 
     the positions after step ``k`` are ``res.positions[k + 1]`` of ``plan`` on the same
-    scenario, method and seed (bit for bit up to the clock's rounding: intervals within 1e-12
-    of ``dt`` count as ``dt``; moving obstacles are placed at your ``t``).
+    scenario, method and seed, bit for bit. Another clock such as ``t = k * dt`` is the same
+    up to its rounding: intervals within 1e-12 of ``dt`` count as ``dt``, but moving obstacles
+    are placed at your ``t``, an ulp away, which a chaotic method (``classical``) can grow.
     """
 
     def __init__(
@@ -249,6 +250,6 @@ def sweep(
     ``methods`` defaults to ``["full"]`` (``"all"``: the five). ``shard=(k, n)`` keeps the
     k-th (1-based) of n contiguous, equal parts of the job list (``--shard K/N``): run each
     part from a Slurm array task, a Ray or a Dask worker, and concatenate. ``threads`` sizes
-    the worker pool (default: one per core). Only ``full`` records its flight, so the other
-    methods' ``trajectory_*`` values are ``None``.
+    the worker pool (default: one per core). Only ``full`` and ``guided`` record their flight, so
+    the other methods' ``trajectory_*`` values are ``None``.
     """
