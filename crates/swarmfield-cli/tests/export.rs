@@ -375,22 +375,22 @@ fn export_never_overwrites_without_force_and_rejects_bad_flags() {
 
 /// Trajectories the timing could not certify are what a drone would fly, so the flight formats
 /// refuse them unless asked (`--allow-uncertified`); the json export, the whole result with its
-/// flags, always writes. On `tests/scenes/timed-moving.toml` d1's timed trajectory has no
+/// flags, always writes. On `tests/scenes/jerk-moving.toml` d2's timed trajectory has no
 /// clearance certificate against the moving cylinder.
 #[test]
 fn export_refuses_uncertified_trajectories_unless_asked() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("res");
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../swarmfield/tests/scenes/timed-moving.toml");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../swarmfield/tests/scenes/jerk-moving.toml");
     swarmfield().arg("run").arg(&scene).arg("--out").arg(&dir).assert().success();
-    assert_eq!(read_json(&dir.join("timed.json"))["uncertified"], serde_json::json!(["d1"]));
+    assert_eq!(read_json(&dir.join("timed.json"))["uncertified"], serde_json::json!(["d2"]));
     let formats: [&[&str]; 3] =
         [&["--format", "csv"], &["--format", "waypoints-csv"], &["--format", "qgc-plan", "--origin", "47,8,400"]];
     for format in formats {
         let out = swarmfield().arg("export").arg(&dir).args(format).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{format:?}: {stderr}");
-        assert!(stderr.contains("d1") && stderr.contains("--allow-uncertified"), "{format:?}: {stderr}");
+        assert!(stderr.contains("d2") && stderr.contains("--allow-uncertified"), "{format:?}: {stderr}");
         swarmfield().arg("export").arg(&dir).args(format).arg("--allow-uncertified").assert().success();
     }
     swarmfield().arg("export").arg(&dir).args(["--format", "crazyswarm"]).assert().code(2);

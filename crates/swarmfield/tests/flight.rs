@@ -436,13 +436,38 @@ fn an_uncertified_flown_path_keeps_the_jerk_limit() {
     assert!(!timed.uncertified.is_empty());
 }
 
+/// Against a moving obstacle the swarm's common lag is what leaves a flown path uncertified (the
+/// path trails its flight, the obstacle does not wait): such a drone takes a lag of its own. On
+/// `tests/scenes/timed-moving.toml` d1's flown path, 1.2 s behind its flight, cut 0.68 into the
+/// moving cylinder; with its own lag it is certified, and clear when sampled at 200 Hz.
+#[test]
+fn a_flown_path_takes_a_lag_of_its_own_against_a_moving_obstacle() {
+    let path = format!("{}/tests/scenes/timed-moving.toml", env!("CARGO_MANIFEST_DIR"));
+    let s = Scenario::from_path(&path).unwrap();
+    let out = plan(&s);
+    let timed = out.timed.as_ref().expect("every step is recorded");
+    assert!(timed.uncertified.is_empty() && timed.conflicts_left == 0, "{:?}", timed.uncertified);
+    let obstacles = Planner::new(&s).all_obstacles().to_vec();
+    for (i, t) in timed.trajectories.iter().enumerate() {
+        let r = s.drones[i].limits.safety_radius;
+        for k in 0..=(timed.duration_s * 200.0) as usize {
+            let time = k as f64 / 200.0;
+            for o in &obstacles {
+                let d = o.shape_at(time).distance(t.position(time)).distance - r;
+                assert!(d >= -1e-9, "{}: clearance {d} at {time} s", s.drones[i].id);
+            }
+        }
+    }
+}
+
 /// The report names what the timing could not make safe: the drones whose timed trajectory has
 /// no clearance certificate and the pairs left in conflict, the same as the timed swarm holds
-/// (`timed.json`). On `tests/scenes/timed-moving.toml` d1's delayed flown path is uncertified
-/// against the moving cylinder; the report used to say nothing of it.
+/// (`timed.json`). On `tests/scenes/jerk-moving.toml` d2's flown path is uncertified against the
+/// moving cylinder (under a jerk limit no lag of its own is short enough); the report used to
+/// say nothing of such a drone.
 #[test]
 fn the_report_names_the_uncertified_timed_trajectories() {
-    let path = format!("{}/tests/scenes/timed-moving.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!("{}/tests/scenes/jerk-moving.toml", env!("CARGO_MANIFEST_DIR"));
     let s = Scenario::from_path(&path).unwrap();
     let out = plan(&s);
     let timed = out.timed.as_ref().expect("every step is recorded");

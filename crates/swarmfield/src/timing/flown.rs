@@ -88,6 +88,8 @@ pub fn pieces_needed(t: &TimedTrajectory) -> usize {
 /// One drone's coarsest certified flown path.
 struct Base {
     level: usize,
+    /// Its lag (steps): the swarm's, or its own ([`FlownSet::first_certified`]).
+    lag: usize,
     path: TimedTrajectory,
     certified: bool,
 }
@@ -101,6 +103,8 @@ pub struct FlownSet<'a> {
     limits: &'a [PathLimits],
     spacing: usize,
     lag: usize,
+    /// Whether an obstacle moves (then a drone may take a lag of its own, [`Self::first_certified`]).
+    moving: bool,
     latest_end_s: Real,
     base: Vec<Base>,
 }
@@ -127,6 +131,7 @@ impl<'a> FlownSet<'a> {
             limits,
             spacing: 1,
             lag: 1,
+            moving: obstacles.iter().any(|o| o.motion.is_some()),
             latest_end_s: later_than_s,
             base: Vec::new(),
         };
@@ -163,11 +168,22 @@ impl<'a> FlownSet<'a> {
     /// Drone `i`'s flown path at spacing `m`, and whether it is certified clear (`uniform` as
     /// in [`flown_path`]).
     fn path(&self, i: usize, m: usize, uniform: Option<(TimedTrajectory, usize)>) -> (TimedTrajectory, bool) {
-        flown_path(&self.flights[i], m, self.lag, &self.limits[i], uniform, |t| self.uncleared(i, t))
+        self.path_lagged(i, m, self.lag, uniform)
     }
 
-    /// The coarsest level of drone `i` that is certified clear (when none is, the finest within
-    /// the limits);
+    /// [`Self::path`] with a lag of `lag >= m` steps.
+    fn path_lagged(
+        &self,
+        i: usize,
+        m: usize,
+        lag: usize,
+        uniform: Option<(TimedTrajectory, usize)>,
+    ) -> (TimedTrajectory, bool) {
+        flown_path(&self.flights[i], m, lag, &self.limits[i], uniform, |t| self.uncleared(i, t))
+    }
+
+    /// The coarsest level of drone `i` that is certified clear, with the swarm's lag or, where
+    /// an obstacle moves, a lag of its own (when none is, the finest within the limits);
     /// `uniform` is its smoothed path at the spacing of level 0, when computed.
     fn first_certified(&self, i: usize, mut uniform: Option<(TimedTrajectory, usize)>) -> Base {
         let mut level = 0;
@@ -175,17 +191,32 @@ impl<'a> FlownSet<'a> {
         while let Some(m) = self.spacing_at(level) {
             let (path, certified) = self.path(i, m, uniform.take());
             if certified {
-                return Base { level, path, certified };
+                return Base { level, lag: self.lag, path, certified };
             }
             // The last resort is the finest level within the limits: a finer one may break a
             // jerk limit that the coarsest keeps (its spacing was widened for it).
             if last.is_none() || within_limits(&path, &self.limits[i]) {
-                last = Some(Base { level, path, certified });
+                last = Some(Base { level, lag: self.lag, path, certified });
             }
             level += 1;
         }
+        // Against a moving obstacle it is the common lag that fails: a path `lag` steps behind
+        // its flight meets the obstacle where the flight did not. The drone then tries a lag of
+        // its own, the spacing of each finer level (more pieces; the time offset from the other
+        // drones is the resolver's separation check's to judge).
+        if self.moving {
+            let mut level = 1;
+            while let Some(m) = self.spacing_at(level) {
+                let (path, certified) = self.path_lagged(i, m, m, None);
+                if certified {
+                    return Base { level, lag: m, path, certified };
+                }
+                level += 1;
+            }
+        }
         last.unwrap_or_else(|| Base {
             level: 0,
+            lag: self.lag,
             path: TimedTrajectory::at_rest(
                 PathSource::Flown,
                 self.flights[i].points.first().copied().unwrap_or(Vec3::ZERO),
@@ -217,7 +248,7 @@ impl<'a> FlownSet<'a> {
                 if level == 0 {
                     return Some(base.path.clone());
                 }
-                let (t, clear) = self.path(i, self.spacing_at(base.level + level)?, None);
+                let (t, clear) = self.path_lagged(i, self.spacing_at(base.level + level)?, base.lag, None);
                 (clear && (!within_budget || pieces_needed(&t) <= MAX_PIECES)).then_some(t)
             },
             |i, k| recorded_separation(&self.recorded[i], &self.recorded[k]),
