@@ -416,14 +416,19 @@ fn no_timed_trajectory_is_refined_past_the_piece_budget() {
     check_timed(&s, &out).unwrap();
 }
 
+/// The scene `tests/scenes/NAME.toml`, planned.
+fn test_scene(name: &str) -> (Scenario, swarmfield::PlanOutcome) {
+    let s = Scenario::from_path(format!("{}/tests/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let out = plan(&s);
+    (s, out)
+}
+
 /// A flown path that no level certifies clear falls back to the finest level within the
 /// limits, never past them: on `tests/scenes/jerk-moving.toml` (a jerk limit, a moving
 /// cylinder) d2 used to fly its raw flight, 383 pieces with a jerk of 240 against 8.
 #[test]
 fn an_uncertified_flown_path_keeps_the_jerk_limit() {
-    let path = format!("{}/tests/scenes/jerk-moving.toml", env!("CARGO_MANIFEST_DIR"));
-    let s = Scenario::from_path(&path).unwrap();
-    let out = plan(&s);
+    let (s, out) = test_scene("jerk-moving");
     let timed = out.timed.as_ref().expect("every step is recorded");
     let jerk = s.params.max_jerk.expect("the scene has a jerk limit");
     for (i, t) in timed.trajectories.iter().enumerate() {
@@ -442,9 +447,7 @@ fn an_uncertified_flown_path_keeps_the_jerk_limit() {
 /// moving cylinder; with its own lag it is certified, and clear when sampled at 200 Hz.
 #[test]
 fn a_flown_path_takes_a_lag_of_its_own_against_a_moving_obstacle() {
-    let path = format!("{}/tests/scenes/timed-moving.toml", env!("CARGO_MANIFEST_DIR"));
-    let s = Scenario::from_path(&path).unwrap();
-    let out = plan(&s);
+    let (s, out) = test_scene("timed-moving");
     let timed = out.timed.as_ref().expect("every step is recorded");
     assert!(timed.uncertified.is_empty() && timed.conflicts_left == 0, "{:?}", timed.uncertified);
     let obstacles = Planner::new(&s).all_obstacles().to_vec();
@@ -467,9 +470,7 @@ fn a_flown_path_takes_a_lag_of_its_own_against_a_moving_obstacle() {
 /// say nothing of such a drone.
 #[test]
 fn the_report_names_the_uncertified_timed_trajectories() {
-    let path = format!("{}/tests/scenes/jerk-moving.toml", env!("CARGO_MANIFEST_DIR"));
-    let s = Scenario::from_path(&path).unwrap();
-    let out = plan(&s);
+    let (s, out) = test_scene("jerk-moving");
     let timed = out.timed.as_ref().expect("every step is recorded");
     let ids: Vec<String> = timed.uncertified.iter().map(|&i| out.report.drones[i].id.clone()).collect();
     assert_eq!(out.report.trajectory_uncertified.as_ref(), Some(&ids));

@@ -148,7 +148,10 @@ impl<'a> FlownSet<'a> {
                 .collect();
             set.latest_end_s = uniform.iter().map(|(t, _)| t.end_time_s()).fold(later_than_s, Real::max);
             set.base = uniform.into_iter().enumerate().map(|(i, u)| set.first_certified(i, Some(u))).collect();
-            if k + 1 == RESERVES.len() || set.base.iter().all(|b| pieces_needed(&b.path) <= MAX_PIECES) {
+            // A path with a lag of its own is finer than the budget allows by nature: it does not
+            // make the swarm start again from a coarser spacing.
+            let fits = |b: &Base| b.lag != set.lag || pieces_needed(&b.path) <= MAX_PIECES;
+            if k + 1 == RESERVES.len() || set.base.iter().all(fits) {
                 break;
             }
         }
