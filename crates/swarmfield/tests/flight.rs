@@ -470,7 +470,7 @@ fn a_flown_path_takes_a_lag_of_its_own_against_a_moving_obstacle() {
 /// say nothing of such a drone.
 #[test]
 fn the_report_names_the_uncertified_timed_trajectories() {
-    let (s, out) = test_scene("jerk-moving");
+    let (_, out) = test_scene("jerk-moving");
     let timed = out.timed.as_ref().expect("every step is recorded");
     let ids: Vec<String> = timed.uncertified.iter().map(|&i| out.report.drones[i].id.clone()).collect();
     assert_eq!(out.report.trajectory_uncertified.as_ref(), Some(&ids));
