@@ -489,7 +489,7 @@ impl Planner {
             }
             IndexKind::None => Neighbours::AllPairs,
         };
-        let max_radius = self.roster.max_radius();
+        let (max_radius, uniform_radius) = self.roster.largest_radius();
         let ctx = StepContext {
             params: &self.params,
             field: &self.field,
@@ -499,7 +499,7 @@ impl Planner {
             goals: &self.goals,
             limits: self.roster.limits(),
             max_radius,
-            uniform_radius: self.roster.uniform_radius(max_radius),
+            uniform_radius,
             moving: &self.schedule.moving_now,
             positions,
             velocities,

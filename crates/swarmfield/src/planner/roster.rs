@@ -43,15 +43,15 @@ impl Roster {
         &self.limits
     }
 
-    /// The largest safety radius of any drone (0 without drones).
-    pub(super) fn max_radius(&self) -> Real {
-        self.limits.iter().map(|l| l.safety_radius).fold(0.0, Real::max)
-    }
-
-    /// Whether every drone has the safety radius `largest` (the value of
-    /// [`Roster::max_radius`]).
-    pub(super) fn uniform_radius(&self, largest: Real) -> bool {
-        self.limits.iter().all(|l| l.safety_radius == largest)
+    /// The largest safety radius of any drone (0 without drones), and whether every drone has
+    /// it; one pass over the limits, which every step takes.
+    pub(super) fn largest_radius(&self) -> (Real, bool) {
+        let (mut largest, mut first, mut same) = (0.0, None, true);
+        for l in &self.limits {
+            largest = Real::max(largest, l.safety_radius);
+            same &= *first.get_or_insert(l.safety_radius) == l.safety_radius;
+        }
+        (largest, same && first.is_none_or(|r| r == largest))
     }
 
     /// The position of drone `id`.
@@ -155,5 +155,23 @@ impl Planner {
         self.windows.remove_drone(i);
         self.lists = super::drone_lists(&self.params, self.roster.limits());
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_largest_radius_and_whether_every_drone_has_it() {
+        let roster = |radii: &[Real]| {
+            let limits =
+                radii.iter().map(|&r| DroneLimits { safety_radius: r, max_speed: 2.0, max_accel: 6.0 }).collect();
+            Roster::new(1, (0..radii.len()).map(|i| format!("d{i}")).collect(), limits)
+        };
+        assert_eq!(roster(&[]).largest_radius(), (0.0, true));
+        assert_eq!(roster(&[0.5, 0.5, 0.5]).largest_radius(), (0.5, true));
+        assert_eq!(roster(&[0.5, 0.8, 0.5]).largest_radius(), (0.8, false));
+        assert_eq!(roster(&[0.8, 0.5]).largest_radius(), (0.8, false));
     }
 }
