@@ -116,8 +116,8 @@ pub struct RunReport {
     pub trajectory_conflicts_left: Option<usize>,
     /// The drones whose timed trajectory has no certificate of clearance from every obstacle
     /// and world surface, by id (empty when every one has; `null`: no timed trajectory
-    /// computed). Such a trajectory may cut into an obstacle, a moving one above all (a start
-    /// delay moves a flown path in time against it).
+    /// computed). Such a trajectory may cut into an obstacle, a moving one above all (a flown
+    /// path trails its flight, and the obstacle does not wait).
     #[serde(default)]
     pub trajectory_uncertified: Option<Vec<String>>,
     /// Per-drone results.

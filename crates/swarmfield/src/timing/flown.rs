@@ -131,7 +131,7 @@ impl<'a> FlownSet<'a> {
             limits,
             spacing: 1,
             lag: 1,
-            moving: obstacles.iter().any(|o| o.motion.is_some()),
+            moving: obstacles.iter().any(Obstacle::is_moving),
             latest_end_s: later_than_s,
             base: Vec::new(),
         };
@@ -168,14 +168,9 @@ impl<'a> FlownSet<'a> {
         uncleared_pieces(t, self.obstacles, self.radii[i], Clock::Timed, self.latest_end_s)
     }
 
-    /// Drone `i`'s flown path at spacing `m`, and whether it is certified clear (`uniform` as
-    /// in [`flown_path`]).
-    fn path(&self, i: usize, m: usize, uniform: Option<(TimedTrajectory, usize)>) -> (TimedTrajectory, bool) {
-        self.path_lagged(i, m, self.lag, uniform)
-    }
-
-    /// [`Self::path`] with a lag of `lag >= m` steps.
-    fn path_lagged(
+    /// Drone `i`'s flown path at spacing `m` with a lag of `lag >= m` steps, and whether it is
+    /// certified clear (`uniform` as in [`flown_path`]).
+    fn path(
         &self,
         i: usize,
         m: usize,
@@ -192,7 +187,7 @@ impl<'a> FlownSet<'a> {
         let mut level = 0;
         let mut last = None;
         while let Some(m) = self.spacing_at(level) {
-            let (path, certified) = self.path(i, m, uniform.take());
+            let (path, certified) = self.path(i, m, self.lag, uniform.take());
             if certified {
                 return Base { level, lag: self.lag, path, certified };
             }
@@ -210,7 +205,7 @@ impl<'a> FlownSet<'a> {
         if self.moving {
             let mut level = 1;
             while let Some(m) = self.spacing_at(level) {
-                let (path, certified) = self.path_lagged(i, m, m, None);
+                let (path, certified) = self.path(i, m, m, None);
                 if certified {
                     return Base { level, lag: m, path, certified };
                 }
@@ -251,7 +246,7 @@ impl<'a> FlownSet<'a> {
                 if level == 0 {
                     return Some(base.path.clone());
                 }
-                let (t, clear) = self.path_lagged(i, self.spacing_at(base.level + level)?, base.lag, None);
+                let (t, clear) = self.path(i, self.spacing_at(base.level + level)?, base.lag, None);
                 (clear && (!within_budget || pieces_needed(&t) <= MAX_PIECES)).then_some(t)
             },
             |i, k| recorded_separation(&self.recorded[i], &self.recorded[k]),

@@ -107,14 +107,15 @@ pub struct TimedSwarm {
     /// Conflicting pairs among the first choices (undelayed shortened paths, coarsest flown
     /// paths).
     pub conflicts_found: usize,
-    /// Conflicting pairs left (zero unless the flight itself came that close, or a delay the
-    /// resolution needed runs a flown path into a moving obstacle's way).
+    /// Conflicting pairs left (zero unless the flight itself came that close, or a flown path
+    /// that took a lag of its own against a moving obstacle is no longer in step with the
+    /// others, [`flown`]).
     pub conflicts_left: usize,
     /// Whether the work budget ran out and every drone flies its flown path.
     pub all_flown: bool,
     /// Drones whose trajectory has no clearance certificate: a flown path whose finest
-    /// smoothing still cuts into an obstacle (a flight that touched it), or a flown path
-    /// delayed against a moving obstacle.
+    /// smoothing still cuts into an obstacle (a flight that touched it), or one that trails its
+    /// flight into a moving obstacle with every lag tried.
     pub uncertified: Vec<usize>,
     /// Minimum centre distance over all pairs within reach, over continuous time, certified
     /// (`None`: no pair within reach).
