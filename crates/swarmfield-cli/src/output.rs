@@ -81,6 +81,17 @@ pub fn install_interrupt_handler() -> Result<()> {
     .context("cannot install the Ctrl-C handler")
 }
 
+/// Where `path` is, for telling whether two paths name one file or folder: the canonical path
+/// when it exists, else its name in its canonical folder (`None` when that folder does not
+/// exist either, or the path has no name).
+#[must_use]
+pub fn resolved(path: &Path) -> Option<PathBuf> {
+    path.canonicalize().ok().or_else(|| {
+        let parent = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        Some(parent.canonicalize().ok()?.join(path.file_name()?))
+    })
+}
+
 /// Fails when `path` exists and `force` is not set. Called before any work, so nothing is
 /// computed for an output that would be refused.
 pub fn check_target(path: &Path, force: bool) -> Result<()> {

@@ -79,14 +79,8 @@ pub fn check_figures(figures: &FigureArgs, force: bool) -> Result<(), Failure> {
     let named =
         [("--plot", &figures.plot), ("--plot-convergence", &figures.plot_convergence), ("--html", &figures.html)];
     let named: Vec<(&str, &std::path::Path)> = named.iter().filter_map(|(f, p)| Some((*f, p.as_deref()?))).collect();
-    // The same file: the same name in the same (existing, canonical) folder.
-    let resolved = |p: &std::path::Path| {
-        let parent = match p.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => std::path::Path::new("."),
-        };
-        Some(parent.canonicalize().ok()?.join(p.file_name()?))
-    };
+    // The same file: the same canonical path (or name in the same canonical folder).
+    let resolved = crate::output::resolved;
     let same = |a: &std::path::Path, b: &std::path::Path| a == b || resolved(a).is_some_and(|a| Some(a) == resolved(b));
     for (k, &(flag, path)) in named.iter().enumerate() {
         if let Some((other, _)) = named[..k].iter().find(|(_, p)| same(p, path)) {

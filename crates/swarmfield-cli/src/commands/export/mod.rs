@@ -108,13 +108,8 @@ fn uncertified(result: &ResultDir) -> Option<String> {
 /// Refuses (bad input) an output that would replace the result folder being read, a folder
 /// holding it, or one of its own files.
 fn refuse_own_files(result_dir: &Path, target: &Path) -> Result<(), Failure> {
-    let canonical = |p: &Path| -> Option<PathBuf> {
-        p.canonicalize().ok().or_else(|| {
-            let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-            Some(parent.canonicalize().ok()?.join(p.file_name()?))
-        })
-    };
-    let (Some(dir), Some(out)) = (canonical(result_dir), canonical(target)) else { return Ok(()) };
+    use crate::output::resolved;
+    let (Some(dir), Some(out)) = (resolved(result_dir), resolved(target)) else { return Ok(()) };
     let own = out.parent() == Some(dir.as_path())
         && out.file_name().and_then(|n| n.to_str()).is_some_and(|n| crate::output::RESULT_FILES.contains(&n));
     if dir.starts_with(&out) || own {
