@@ -4,8 +4,11 @@
 //! 1. the APF force `F` (plus any escape push) is read as a desired velocity with unit
 //!    mobility: `v_des = F` in world units per second;
 //! 2. the component of `v_des` toward the goal is limited to
-//!    `min(sqrt(2 a_max rho_g), rho_g / dt)` so the drone can always brake to a stop at its goal
-//!    and never jumps past it in one step (an arrival limit; lateral motion is not limited);
+//!    `min(sqrt(2 a_max rho_g), rho_g / dt)` so the drone can brake to a stop at its goal and
+//!    never jumps past it in one step (an arrival limit; lateral motion is not limited). The
+//!    curve is continuous-time: in steps of `dt` the velocity tracks it a little late, so a fast
+//!    drone can enter its goal's tolerance faster than it can stop from (the timed trajectory
+//!    comes back to the goal, [`crate::timing::smooth::Flight::returning_to`]);
 //! 3. `|v_des| <= v_max`;
 //! 4. the velocity moves toward `v_des` by at most `a_max dt`: `v' = v + clamp(v_des - v, a_max dt)`,
 //!    then `|v'| <= v_max`;

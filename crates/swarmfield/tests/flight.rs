@@ -150,6 +150,11 @@ fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String
         if off > 1e-3 + braking || t.velocity(t.end_time_s()) != Vec3::ZERO {
             return Err(format!("{id}: ends {off} from the flight's end"));
         }
+        // A drone that arrived ends within the tolerance it arrived in.
+        let goal = s.drones[i].goal;
+        if s.formation.is_none() && out.report.drones[i].reached && t.end().distance(goal) > p.goal_tolerance {
+            return Err(format!("{id}: ends {} from its goal", t.end().distance(goal)));
+        }
         if !timed.uncertified.contains(&i) {
             let end = timed.duration_s;
             for k in 0..=(end * 200.0) as usize {
@@ -461,6 +466,23 @@ fn a_flown_path_takes_a_lag_of_its_own_against_a_moving_obstacle() {
             }
         }
     }
+}
+
+/// A drone that arrives faster than it can brake from (the arrival limit is continuous-time,
+/// its discrete tracking late) ends its timed trajectory within the goal's tolerance anyway: on
+/// `tests/scenes/overshoot.toml` the lone drone enters the 0.1 tolerance 0.078 short of its goal
+/// at 1.17 units/s, and braking at 3 units/s^2 along its last velocity stopped 0.124 past it.
+#[test]
+fn a_timed_trajectory_ends_within_the_goal_tolerance_it_arrived_in() {
+    let (s, out) = test_scene("overshoot");
+    assert!(out.report.success);
+    let timed = out.timed.as_ref().expect("every step is recorded");
+    let t = &timed.trajectories[0];
+    assert_eq!(t.source, PathSource::Flown);
+    let goal = s.drones[0].goal;
+    assert!(t.end().distance(goal) <= s.params.goal_tolerance, "ends {} from its goal", t.end().distance(goal));
+    assert_eq!(t.velocity(t.end_time_s()), Vec3::ZERO);
+    check_timed(&s, &out).unwrap();
 }
 
 /// The report names what the timing could not make safe: the drones whose timed trajectory has

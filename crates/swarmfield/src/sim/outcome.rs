@@ -167,6 +167,8 @@ impl Simulation {
             limits,
             dt_s: params.dt,
             obstacles: self.planner.all_obstacles(),
+            goals: self.planner.goals(),
+            goal_tolerance: params.goal_tolerance,
         };
         time_swarm(&paths, timing)
     }

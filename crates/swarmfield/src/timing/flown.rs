@@ -110,19 +110,17 @@ pub struct FlownSet<'a> {
 }
 
 impl<'a> FlownSet<'a> {
-    /// The flown paths of the recorded flights `recorded` (every `dt_s`; drone `i` has radius
-    /// `radii[i]` and limits `limits[i]`), certified against `obstacles` until the last of them
-    /// ends or `later_than_s`, whichever is later.
+    /// The flown paths of `flights`, the recorded flights `recorded` ended at rest (drone `i`
+    /// has radius `radii[i]` and limits `limits[i]`), certified against `obstacles` until the
+    /// last of them ends or `later_than_s`, whichever is later.
     pub fn new(
+        flights: Vec<Flight>,
         recorded: &'a [Vec<Vec3>],
-        dt_s: Real,
         obstacles: &'a [Obstacle],
         radii: &'a [Real],
         limits: &'a [PathLimits],
         later_than_s: Real,
     ) -> Self {
-        let flights: Vec<Flight> =
-            recorded.iter().zip(limits).map(|(p, l)| Flight::new(p, dt_s, l.max_accel)).collect();
         let mut set = Self {
             flights,
             recorded,
@@ -310,6 +308,10 @@ mod tests {
         assert!(refined.pieces.len() > coarse.pieces.len() && refined.pieces.len() < fine.pieces.len() / 4);
     }
 
+    fn flights(recorded: &[Vec<Vec3>]) -> Vec<Flight> {
+        recorded.iter().map(|p| Flight::new(p, 0.05, LIMITS.max_accel)).collect()
+    }
+
     #[test]
     fn the_swarm_shares_one_spacing_and_keeps_the_budget() {
         let (x, ball) = arc();
@@ -317,7 +319,7 @@ mod tests {
         let y: Vec<Vec3> = x[..x.len() - 40].iter().map(|p| *p + Vec3::Z * 3.0).collect();
         let recorded = vec![x, y];
         let obstacles = [ball];
-        let set = FlownSet::new(&recorded, 0.05, &obstacles, &[0.5, 0.5], &[LIMITS, LIMITS], 0.0);
+        let set = FlownSet::new(flights(&recorded), &recorded, &obstacles, &[0.5, 0.5], &[LIMITS, LIMITS], 0.0);
         let levels = set.levels(true);
         let (a, b) = (levels.level(0, 0).unwrap(), levels.level(1, 0).unwrap());
         assert!(set.certified(0) && set.certified(1));
@@ -334,7 +336,7 @@ mod tests {
         let (x, ball) = arc();
         let recorded = vec![x];
         let obstacles = [ball];
-        let set = FlownSet::new(&recorded, 0.05, &obstacles, &[0.5], &[LIMITS], 0.0);
+        let set = FlownSet::new(flights(&recorded), &recorded, &obstacles, &[0.5], &[LIMITS], 0.0);
         let count = |within: bool| {
             let levels = set.levels(within);
             let all: Vec<TimedTrajectory> = (0..).map_while(|l| levels.level(0, l)).collect();

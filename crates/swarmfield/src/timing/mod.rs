@@ -49,6 +49,7 @@ use pairs::candidate_pairs;
 use resolve::{ResolveLimits, resolve};
 use separation::{Prepared, Retimed, retimed_separation_below};
 use serde::Serialize;
+use smooth::Flight;
 
 /// Most pieces of one drone's trajectory, its start delay's rest included: what a Crazyflie
 /// holds in its trajectory memory (uav_trajectories / Crazyswarm).
@@ -83,6 +84,12 @@ pub struct SwarmPaths<'a> {
     pub dt_s: Real,
     /// Every obstacle and world surface.
     pub obstacles: &'a [Obstacle],
+    /// Drone `i`'s goal (none at all: each flown path ends where its braking stops). A flight
+    /// that ended within `goal_tolerance` of its goal ends its flown path within it too
+    /// ([`smooth::Flight::returning_to`]).
+    pub goals: &'a [Vec3],
+    /// The distance from its goal within which a drone has arrived (units).
+    pub goal_tolerance: Real,
 }
 
 impl SwarmPaths<'_> {
@@ -90,6 +97,19 @@ impl SwarmPaths<'_> {
     fn kinematics(&self, i: usize, limits: &TimingLimits) -> PathLimits {
         let l = self.limits[i];
         PathLimits { max_speed: l.max_speed, max_accel: l.max_accel, max_jerk: limits.max_jerk }
+    }
+
+    /// Drone `i`'s recorded flight ended at rest: braking along its last velocity, then back to
+    /// its goal where that stops outside the tolerance the flight ended within.
+    fn flight(&self, i: usize, limits: &PathLimits) -> Flight {
+        let recorded = &self.flown[i];
+        let flight = Flight::new(recorded, self.dt_s, limits.max_accel);
+        match (self.goals.get(i), recorded.last()) {
+            (Some(&goal), Some(end)) if end.distance(goal) <= self.goal_tolerance => {
+                flight.returning_to(goal, self.goal_tolerance, limits.max_speed, limits.max_accel)
+            }
+            _ => flight,
+        }
     }
 
     /// Start delays are multiples of the time the slowest, largest drone takes to cross its own
@@ -133,7 +153,15 @@ pub struct TimedSwarm {
 /// let flown: Vec<Vec3> = (0..=60).map(|k| Vec3::X * (5.0 * f64::from(k) / 60.0)).collect();
 /// let shortened = [Some(vec![Vec3::ZERO, Vec3::X * 5.0])];
 /// let limits = [DroneLimits { safety_radius: 0.5, max_speed: 2.0, max_accel: 6.0 }];
-/// let paths = SwarmPaths { shortened: &shortened, flown: &[flown], limits: &limits, dt_s: 0.05, obstacles: &[] };
+/// let paths = SwarmPaths {
+///     shortened: &shortened,
+///     flown: &[flown],
+///     limits: &limits,
+///     dt_s: 0.05,
+///     obstacles: &[],
+///     goals: &[Vec3::X * 5.0],
+///     goal_tolerance: 0.1,
+/// };
 /// let t = time_swarm(&paths, TimingLimits { max_jerk: None, reach: 4.0 });
 /// assert_eq!(t.trajectories[0].source, PathSource::Shortened);
 /// assert!(t.duration_s < 3.2 && t.min_separation.is_none());
@@ -152,7 +180,8 @@ pub fn time_swarm(paths: &SwarmPaths<'_>, limits: TimingLimits) -> TimedSwarm {
         .collect();
     // No delayed path may end later than the latest flown path or undelayed shortened one.
     let shortened_end = shortened.iter().flatten().map(TimedTrajectory::end_time_s).fold(0.0, Real::max);
-    let flown = FlownSet::new(paths.flown, paths.dt_s, paths.obstacles, &radii, &kinematics, shortened_end);
+    let flights: Vec<Flight> = (0..n).map(|i| paths.flight(i, &kinematics[i])).collect();
+    let flown = FlownSet::new(flights, paths.flown, paths.obstacles, &radii, &kinematics, shortened_end);
     let r_limits = ResolveLimits {
         delay_step_s: paths.delay_step_s(),
         max_delay_candidates: 400,

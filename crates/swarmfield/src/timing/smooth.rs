@@ -29,7 +29,9 @@
 //!
 //! The flight ends when every drone is inside its goal tolerance, some still moving. Each
 //! drone's record is cut where it stays within [`SETTLE_DISTANCE`] of its last position for the
-//! rest of the flight, then brakes along its last velocity by `a_max dt` per step until at rest.
+//! rest of the flight, then brakes along its last velocity by `a_max dt` per step until at rest;
+//! where that stops outside the goal's tolerance the flight ended within, it comes back to the
+//! goal ([`Flight::returning_to`]).
 
 use super::blend::PathLimits;
 use super::bspline::CubicSpline;
@@ -84,6 +86,59 @@ impl Flight {
             points.push(p);
         }
         Self { points, dt_s }
+    }
+
+    /// The flight ended at `goal` where its braking phase stops outside `tolerance` of it: a
+    /// step at rest where the braking stops, then a rest-to-rest move along the line to `goal`
+    /// (a triangular speed profile whose speed changes by at most `max_accel dt` per step and
+    /// never exceeds `max_speed`), ending at `goal` exactly. Unchanged where the braking stops
+    /// within `tolerance`, or where the limits are not positive.
+    ///
+    /// A drone enters its goal's tolerance, and the flight may end there, still moving. The
+    /// arrival limit `sqrt(2 a_max rho_g)` ([`crate::kinematics`]) is continuous-time and in
+    /// steps of `dt` the velocity tracks it late, so braking along its last velocity can stop
+    /// past the goal (0.124 past it for a lone drone at `max_speed = 5`, `max_accel = 3`,
+    /// tolerance 0.1), outside the tolerance the flight was measured against. The move back is
+    /// what the drone would fly to settle there.
+    ///
+    /// ```
+    /// use swarmfield::timing::smooth::Flight;
+    /// use swarmfield::math::Vec3;
+    /// // At 2 units/s, 0.05 before a goal with tolerance 0.1: braking at 6 units/s^2 stops
+    /// // 0.235 past it; the flight comes back and ends at the goal, at rest.
+    /// let f = Flight::new(&[Vec3::X * 0.85, Vec3::X * 0.95], 0.05, 6.0);
+    /// let goal = Vec3::X;
+    /// assert!(f.points.last().unwrap().distance(goal) > 0.1);
+    /// let back = f.clone().returning_to(goal, 0.1, 2.0, 6.0);
+    /// assert_eq!(*back.points.last().unwrap(), goal);
+    /// assert_eq!(back.points[..f.points.len()], f.points[..]);
+    /// ```
+    #[must_use]
+    pub fn returning_to(mut self, goal: Vec3, tolerance: Real, max_speed: Real, max_accel: Real) -> Self {
+        let step = max_accel * self.dt_s;
+        let Some(&stop) = self.points.last() else { return self };
+        let gap = goal - stop;
+        let distance = gap.length();
+        if distance <= tolerance || !(step > 0.0 && max_speed > 0.0 && distance.is_finite()) {
+            return self;
+        }
+        // Moves of c dt min(j, n + 1 - j), j = 1..=n: n dt c T(n) in all, peak speed c ceil(n / 2).
+        let total = |n: usize| {
+            let k = (n / 2) as Real;
+            if n.is_multiple_of(2) { k * (k + 1.0) } else { (k + 1.0) * (k + 1.0) }
+        };
+        let reach = |n: usize| self.dt_s * total(n) * step.min(max_speed / n.div_ceil(2) as Real);
+        let Some(n) = (1..=1_000_000).find(|&n| reach(n) >= distance) else { return self };
+        let c = distance / (self.dt_s * total(n));
+        let direction = gap / distance;
+        self.points.push(stop);
+        let mut travelled = 0.0;
+        for j in 1..n {
+            travelled += j.min(n + 1 - j) as Real;
+            self.points.push(stop + direction * (c * self.dt_s * travelled));
+        }
+        self.points.push(goal);
+        self
     }
 
     /// Steps from the start to the end of the motion.
@@ -316,6 +371,49 @@ mod tests {
         assert!(sharp.max_speed() <= 2.0 * (1.0 + 1e-9) && sharp.max_derivative(2) <= 6.0 * (1.0 + 1e-9));
         assert_eq!(sharp.end_time_s(), plain.end_time_s(), "the rests are the plain spline's");
         assert_eq!(sharp.start_delay_s, plain.start_delay_s);
+    }
+
+    #[test]
+    fn a_flight_braking_past_its_goal_comes_back_within_the_kinematic_model() {
+        let (dt, a_max, v_max) = (0.05, 6.0, 2.0);
+        let mut returned = 0;
+        for (speed, lateral, tolerance) in [(2.0, 0.0, 0.1), (1.3, 0.4, 0.05), (0.7, -0.2, 0.02), (2.0, 1.0, 0.05)] {
+            let v = Vec3::new(speed, lateral, 0.0).normalize() * speed;
+            let goal = Vec3::new(1.0, 0.0, 0.0);
+            // From rest, up to `speed` at `a_max`, crossing into the tolerance at the goal's
+            // near side.
+            let mut record = vec![Vec3::ZERO];
+            let mut u = Vec3::ZERO;
+            for _ in 0..40 {
+                u += (v - u).clamp_length_max(a_max * dt);
+                record.push(*record.last().unwrap() + u * dt);
+            }
+            let shift = goal - Vec3::X * (0.5 * tolerance) - *record.last().unwrap();
+            let record: Vec<Vec3> = record.iter().map(|p| *p + shift).collect();
+            let braked = Flight::new(&record, dt, a_max);
+            let back = braked.clone().returning_to(goal, tolerance, v_max, a_max);
+            let stop = *braked.points.last().unwrap();
+            if stop.distance(goal) <= tolerance {
+                assert_eq!(back, braked, "{speed}: a braking that stops within the tolerance is kept");
+                continue;
+            }
+            assert_eq!(*back.points.last().unwrap(), goal, "{speed}");
+            returned += 1;
+            let velocities: Vec<Vec3> = back.points.windows(2).map(|w| (w[1] - w[0]) / dt).collect();
+            for w in velocities.windows(2) {
+                assert!((w[1] - w[0]).length() <= a_max * dt * (1.0 + 1e-9), "{speed}: {:?}", w);
+            }
+            let last = velocities.last().unwrap().length();
+            assert!(last <= a_max * dt * (1.0 + 1e-9), "{speed}: it can stop from its last step");
+            assert!(velocities.iter().all(|v| v.length() <= v_max * (1.0 + 1e-9)));
+            let t = smoothed(&back, 2, 2, &LIMITS);
+            assert!(t.max_speed() <= v_max * (1.0 + 1e-9) && t.max_derivative(2) <= a_max * (1.0 + 1e-9));
+            assert!(t.end().distance(goal) < 1e-12);
+        }
+        assert_eq!(returned, 3, "the fast ones come back, the slow one stops in time");
+        // Not positive limits: unchanged.
+        let f = Flight::new(&[Vec3::ZERO, Vec3::X * 0.1], dt, a_max);
+        assert_eq!(f.clone().returning_to(Vec3::X * -1.0, 0.1, 0.0, a_max), f);
     }
 
     #[test]
