@@ -53,6 +53,33 @@ pub(crate) fn scenario_error(py: Python<'_>, error: &swarmfield::Error) -> PyErr
     err
 }
 
+/// A `ScenarioError` for an argument `field` whose `value` breaks `rule`: the message
+/// `FIELD = VALUE: RULE`, and one problem.
+pub(crate) fn invalid(py: Python<'_>, field: &str, value: &str, rule: &str) -> PyErr {
+    scenario_error(
+        py,
+        &swarmfield::Error::InvalidParameter {
+            field: field.to_owned(),
+            value: value.to_owned(),
+            rule: rule.to_owned(),
+        },
+    )
+}
+
+/// The integer argument `field`, from 0 to `T`'s largest, or a `ScenarioError` naming it
+/// (pyo3's own extraction raises an `OverflowError` that names neither).
+pub(crate) fn unsigned<T: TryFrom<u64>>(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<T> {
+    let fail = || {
+        let value = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        let rule = format!("must be an integer from 0 to 2^{} - 1", 8 * std::mem::size_of::<T>());
+        invalid(obj.py(), field, &value, &rule)
+    };
+    if obj.is_instance_of::<pyo3::types::PyBool>() || !obj.is_instance_of::<pyo3::types::PyInt>() {
+        return Err(fail());
+    }
+    obj.extract::<u64>().ok().and_then(|v| T::try_from(v).ok()).ok_or_else(fail)
+}
+
 #[pymodule]
 fn _swarmfield(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;

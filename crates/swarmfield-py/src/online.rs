@@ -75,8 +75,14 @@ fn shape_of(d: &Bound<'_, PyAny>) -> PyResult<Shape> {
 impl Planner {
     #[new]
     #[pyo3(signature = (scenario, method = None, seed = None, safety = None))]
-    fn new(scenario: &Scenario, method: Option<&str>, seed: Option<u64>, safety: Option<&str>) -> PyResult<Self> {
-        let s = configured(scenario, method, seed, safety)?;
+    fn new(
+        py: Python<'_>,
+        scenario: &Scenario,
+        method: Option<&str>,
+        seed: Option<&Bound<'_, PyAny>>,
+        safety: Option<&str>,
+    ) -> PyResult<Self> {
+        let s = configured(py, scenario, method, seed, safety)?;
         Ok(Self { inner: swarmfield::Planner::new(&s), commands: Vec::new() })
     }
 

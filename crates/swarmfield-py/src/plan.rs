@@ -3,7 +3,7 @@
 
 use crate::convert::{frames_array, points_array, to_python};
 use crate::scenario::Scenario;
-use crate::{ScenarioError, scenario_error};
+use crate::{invalid, scenario_error, unsigned};
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -21,32 +21,41 @@ pub struct PlanResult {
 
 /// `scenario` with the method, seed and safety mode a call names (each `None`: the scenario's).
 pub(crate) fn configured(
+    py: Python<'_>,
     scenario: &Scenario,
     method: Option<&str>,
-    seed: Option<u64>,
+    seed: Option<&Bound<'_, PyAny>>,
     safety: Option<&str>,
 ) -> PyResult<swarmfield::Scenario> {
     let mut s = scenario.inner.clone();
     if let Some(name) = method {
-        s.params.method = parse_method(name)?;
+        s.params.method = parse_method(py, name)?;
     }
     if let Some(name) = safety {
-        s.params.safety = SafetyMode::from_name(name)
-            .ok_or_else(|| ScenarioError::new_err(format!("safety {name:?}: must be \"filter\" or \"off\"")))?;
+        s.params.safety = parse_safety(py, name)?;
     }
     if let Some(seed) = seed {
-        s.seed = seed;
+        s.seed = unsigned(seed, "seed")?;
     }
     Ok(s)
 }
 
 /// A method by name.
-pub(crate) fn parse_method(name: &str) -> PyResult<Method> {
+pub(crate) fn parse_method(py: Python<'_>, name: &str) -> PyResult<Method> {
     Method::from_name(name).ok_or_else(|| {
-        ScenarioError::new_err(format!(
-            "method {name:?}: must be one of \"classical\", \"modified\", \"escape\", \"full\", \"guided\""
-        ))
+        invalid(
+            py,
+            "method",
+            &format!("{name:?}"),
+            "must be one of \"classical\", \"modified\", \"escape\", \"full\", \"guided\"",
+        )
     })
+}
+
+/// A safety mode by name.
+pub(crate) fn parse_safety(py: Python<'_>, name: &str) -> PyResult<SafetyMode> {
+    SafetyMode::from_name(name)
+        .ok_or_else(|| invalid(py, "safety", &format!("{name:?}"), "must be \"filter\" or \"off\""))
 }
 
 /// The report of `run --json` as a Python dict.
@@ -55,16 +64,17 @@ pub(crate) fn report_dict<'py>(py: Python<'py>, outcome: &PlanOutcome) -> PyResu
 }
 
 #[pyfunction]
-#[pyo3(signature = (scenario, method = None, seed = None, safety = None, record_every = 1))]
+#[pyo3(signature = (scenario, method = None, seed = None, safety = None, record_every = None))]
 pub fn plan(
     py: Python<'_>,
     scenario: &Scenario,
     method: Option<&str>,
-    seed: Option<u64>,
+    seed: Option<&Bound<'_, PyAny>>,
     safety: Option<&str>,
-    record_every: usize,
+    record_every: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PlanResult> {
-    let s = configured(scenario, method, seed, safety)?;
+    let s = configured(py, scenario, method, seed, safety)?;
+    let record_every: usize = record_every.map_or(Ok(1), |r| unsigned(r, "record_every"))?;
     if record_every > 0 {
         check_record_budget(s.drones.len(), s.params.max_steps, record_every).map_err(|e| scenario_error(py, &e))?;
     }

@@ -2,7 +2,7 @@
 //! generated family, with its resolved values readable as Python dicts.
 
 use crate::convert::{from_python, to_python};
-use crate::scenario_error;
+use crate::{scenario_error, unsigned};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -18,13 +18,11 @@ pub struct Scenario {
 }
 
 /// `KEY=VALUE` overrides, parsed; a malformed one is a `ScenarioError` naming it.
-pub(crate) fn parse_overrides(overrides: Option<Vec<String>>) -> PyResult<Vec<Override>> {
+pub(crate) fn parse_overrides(py: Python<'_>, overrides: Option<Vec<String>>) -> PyResult<Vec<Override>> {
     overrides
         .unwrap_or_default()
         .iter()
-        .map(|text| {
-            Override::parse(text).map_err(|rule| crate::ScenarioError::new_err(format!("override {text:?}: {rule}")))
-        })
+        .map(|text| Override::parse(text).map_err(|rule| crate::invalid(py, "override", &format!("{text:?}"), &rule)))
         .collect()
 }
 
@@ -51,7 +49,7 @@ pub(crate) fn generated(
 
 impl Scenario {
     fn text(py: Python<'_>, text: &str, format: Format, name: &str, overrides: Option<Vec<String>>) -> PyResult<Self> {
-        let overrides = parse_overrides(overrides)?;
+        let overrides = parse_overrides(py, overrides)?;
         swarmfield::Scenario::from_str_with(text, format, name, &overrides)
             .map(|inner| Self { inner })
             .map_err(|e| scenario_error(py, &e))
@@ -63,7 +61,7 @@ impl Scenario {
     #[staticmethod]
     #[pyo3(signature = (path, overrides = None))]
     fn load(py: Python<'_>, path: PathBuf, overrides: Option<Vec<String>>) -> PyResult<Self> {
-        let overrides = parse_overrides(overrides)?;
+        let overrides = parse_overrides(py, overrides)?;
         swarmfield::Scenario::from_path_with(&path, &overrides)
             .map(|inner| Self { inner })
             .map_err(|e| scenario_error(py, &e))
@@ -90,14 +88,12 @@ impl Scenario {
         overrides: Option<Vec<String>>,
     ) -> PyResult<Self> {
         if !data.is_instance_of::<PyDict>() {
-            return Err(crate::ScenarioError::new_err(format!(
-                "{name}: a scenario must be a dict, not {}",
-                data.get_type().name()?
-            )));
+            let kind = data.get_type().name()?.to_string();
+            return Err(crate::invalid(py, "data", &kind, &format!("{name}: a scenario must be a dict")));
         }
-        let value = from_python(data).map_err(|e| crate::ScenarioError::new_err(format!("{name}: {}", e.value(py))))?;
+        let value = from_python(data).map_err(|e| crate::invalid(py, "data", name, &e.value(py).to_string()))?;
         let text = serde_json::to_string_pretty(&value).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        let overrides = parse_overrides(overrides)?;
+        let overrides = parse_overrides(py, overrides)?;
         // A dict has no lines and columns: its problems are named by key path only.
         swarmfield::Scenario::from_str_with(&text, Format::Json, name, &overrides).map(|inner| Self { inner }).map_err(
             |e| match e {
@@ -111,29 +107,32 @@ impl Scenario {
     }
 
     #[staticmethod]
-    #[pyo3(signature = (family, seed = 0, *, drones = None, obstacles = None, size = None, radius_min = None,
+    #[pyo3(signature = (family, seed = None, *, drones = None, obstacles = None, size = None, radius_min = None,
                         radius_max = None, paper_weight = false, overrides = None))]
     #[expect(clippy::too_many_arguments, reason = "the generator's options, as keywords")]
     fn generate(
         py: Python<'_>,
         family: &str,
-        seed: u64,
-        drones: Option<usize>,
-        obstacles: Option<usize>,
+        seed: Option<&Bound<'_, PyAny>>,
+        drones: Option<&Bound<'_, PyAny>>,
+        obstacles: Option<&Bound<'_, PyAny>>,
         size: Option<f64>,
         radius_min: Option<f64>,
         radius_max: Option<f64>,
         paper_weight: bool,
         overrides: Option<Vec<String>>,
     ) -> PyResult<Self> {
+        let seed: u64 = seed.map_or(Ok(0), |s| unsigned(s, "seed"))?;
+        let drones = drones.map(|d| unsigned(d, "drones")).transpose()?;
+        let obstacles = obstacles.map(|o| unsigned(o, "obstacles")).transpose()?;
         let options = GenOptions { drones, obstacles, size, radius_min, radius_max, paper_weight };
-        let overrides = parse_overrides(overrides)?;
+        let overrides = parse_overrides(py, overrides)?;
         generated(py, self::family(family)?, seed, &options, &overrides).map(|inner| Self { inner })
     }
 
     /// The same scenario with `overrides` applied and validated again.
     fn with_overrides(&self, py: Python<'_>, overrides: Vec<String>) -> PyResult<Self> {
-        let overrides = parse_overrides(Some(overrides))?;
+        let overrides = parse_overrides(py, Some(overrides))?;
         swarmfield::Scenario::from_file_with(&self.inner.to_file(), &self.inner.name, &overrides)
             .map(|inner| Self { inner })
             .map_err(|e| scenario_error(py, &e))

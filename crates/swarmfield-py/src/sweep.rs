@@ -9,9 +9,9 @@
 //! the command line, only `full` and `guided` record their flight (their shortcut needs it), so the other
 //! methods' `trajectory_*` keys are `None`.
 
-use crate::ScenarioError;
-use crate::plan::{parse_method, report_dict};
+use crate::plan::{parse_method, parse_safety, report_dict};
 use crate::scenario::{family as family_named, generated, parse_overrides};
+use crate::{invalid, unsigned};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -51,19 +51,24 @@ pub fn sweep<'py>(
     family: &str,
     seeds: &Bound<'py, PyAny>,
     methods: Option<&Bound<'py, PyAny>>,
-    shard: Option<(usize, usize)>,
-    threads: Option<usize>,
+    shard: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    threads: Option<&Bound<'py, PyAny>>,
     safety: Option<&str>,
     overrides: Option<Vec<String>>,
     label: Option<String>,
-    drones: Option<usize>,
-    obstacles: Option<usize>,
+    drones: Option<&Bound<'py, PyAny>>,
+    obstacles: Option<&Bound<'py, PyAny>>,
     size: Option<f64>,
     radius_min: Option<f64>,
     radius_max: Option<f64>,
     paper_weight: bool,
 ) -> PyResult<Bound<'py, PyList>> {
     let fam = family_named(family)?;
+    let shard: Option<(usize, usize)> =
+        shard.map(|(k, n)| Ok::<_, PyErr>((unsigned(&k, "shard")?, unsigned(&n, "shard")?))).transpose()?;
+    let threads: Option<usize> = threads.map(|t| unsigned(t, "threads")).transpose()?;
+    let drones = drones.map(|d| unsigned(d, "drones")).transpose()?;
+    let obstacles = obstacles.map(|o| unsigned(o, "obstacles")).transpose()?;
     let seeds: Vec<u64> = seeds
         .try_iter()?
         .map(|s| s.and_then(|s| s.extract::<u64>()))
@@ -76,7 +81,7 @@ pub fn sweep<'py>(
             let names: Vec<String> = m
                 .extract()
                 .map_err(|_| PyValueError::new_err("methods: must be a list of method names, or \"all\""))?;
-            let mut list = names.iter().map(|n| parse_method(n)).collect::<PyResult<Vec<_>>>()?;
+            let mut list = names.iter().map(|n| parse_method(py, n)).collect::<PyResult<Vec<_>>>()?;
             list.sort();
             list.dedup();
             list
@@ -96,15 +101,10 @@ pub fn sweep<'py>(
     {
         return Err(PyValueError::new_err(format!("threads = {t}: must be 1 to {MAX_THREADS}")));
     }
-    let safety = safety
-        .map(|name| {
-            SafetyMode::from_name(name)
-                .ok_or_else(|| ScenarioError::new_err(format!("safety {name:?}: must be \"filter\" or \"off\"")))
-        })
-        .transpose()?;
-    let overrides = parse_overrides(overrides)?;
+    let safety = safety.map(|name| parse_safety(py, name)).transpose()?;
+    let overrides = parse_overrides(py, overrides)?;
     if overrides.iter().any(|o| o.key() == "planner.method") {
-        return Err(ScenarioError::new_err("overrides: planner.method is chosen by `methods`"));
+        return Err(invalid(py, "overrides", "planner.method", "the method is chosen by `methods`"));
     }
     let options = GenOptions { drones, obstacles, size, radius_min, radius_max, paper_weight };
     let m = methods.len();

@@ -110,10 +110,33 @@ def test_bad_values_and_times_raise_scenario_errors():
         p.command(x, np.zeros_like(x), 0.0)
     # A list of triples is an array too.
     p.command(x.tolist(), np.zeros_like(x).tolist(), 0.05)
-    with pytest.raises(sf.ScenarioError, match="method"):
-        sf.plan(sc, method="fast")
-    with pytest.raises(sf.ScenarioError, match="safety"):
-        sf.Planner(sc, safety="maybe")
+    for call, field in [(lambda: sf.plan(sc, method="fast"), "method"), (lambda: sf.Planner(sc, safety="maybe"), "safety")]:
+        with pytest.raises(sf.ScenarioError, match=field) as info:
+            call()
+        assert [p["path"] for p in info.value.problems] == [field]
+
+
+@pytest.mark.parametrize(
+    "call, field",
+    [
+        (lambda sc: sf.plan(sc, seed=-1), "seed"),
+        (lambda sc: sf.plan(sc, seed=2**64), "seed"),
+        (lambda sc: sf.plan(sc, seed=1.5), "seed"),
+        (lambda sc: sf.plan(sc, record_every=-2), "record_every"),
+        (lambda sc: sf.Planner(sc, seed=-7), "seed"),
+        (lambda sc: sf.Scenario.generate("forest", -3), "seed"),
+        (lambda sc: sf.Scenario.generate("forest", 1, drones=-1), "drones"),
+        (lambda sc: sf.sweep("forest", range(1), threads=-1), "threads"),
+        (lambda sc: sf.sweep("forest", range(1), shard=(1, -2)), "shard"),
+    ],
+)
+def test_an_integer_out_of_range_is_named(call, field):
+    # pyo3's own extraction raised OverflowError("can't convert negative int to unsigned"),
+    # naming neither the argument nor the range.
+    sc = sf.Scenario.load(SCENARIOS / "paper.toml")
+    with pytest.raises(sf.ScenarioError, match=f"^{field} = .*: must be an integer from 0 to 2\\^64 - 1$") as info:
+        call(sc)
+    assert [p["path"] for p in info.value.problems] == [field]
 
 
 def test_goals_drones_and_tracked_obstacles_change_in_flight():

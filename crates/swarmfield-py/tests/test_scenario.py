@@ -34,8 +34,9 @@ def test_overrides_meet_the_rules():
     assert sc.dt == 0.02
     with pytest.raises(sf.ScenarioError, match=r"--set planner.dt = -1: must be in \(0, 1\] seconds"):
         sc.with_overrides(["planner.dt=-1"])
-    with pytest.raises(sf.ScenarioError, match="KEY=VALUE"):
+    with pytest.raises(sf.ScenarioError, match="KEY=VALUE") as info:
         sf.Scenario.load(SCENARIOS / "trap.toml", overrides=["planner.dt"])
+    assert [p["path"] for p in info.value.problems] == ["override"], "every ScenarioError lists its problems"
 
 
 @pytest.mark.parametrize("override", ["planner.dt=nan", "planner.max_speed=inf", "drones[0].goal=[nan, 0, 5]"])
