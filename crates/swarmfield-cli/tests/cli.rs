@@ -498,6 +498,20 @@ fn issue11_an_unsupported_figure_extension_is_bad_input_found_before_planning() 
         // Nothing was planned: no summary, and the result folder was never written.
         assert!(out.stdout.is_empty() && !results.exists(), "{flag}");
     }
+    // The replay page too: `--html scene.png` used to write a page under an image's name.
+    let out = swarmfield()
+        .arg("run")
+        .arg(scenario("trap.toml"))
+        .arg("--html")
+        .arg(dir.path().join("x.png"))
+        .arg("--out")
+        .arg(&results)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--html") && stderr.contains("x.png: must end in .html or .htm"), "{stderr}");
+    assert!(out.stdout.is_empty() && !results.exists() && !dir.path().join("x.png").exists());
     let out = swarmfield().arg("compare").arg(scenario("trap.toml")).args(["--plot", "grid.gif"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty());

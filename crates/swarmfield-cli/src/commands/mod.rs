@@ -67,8 +67,9 @@ pub fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + 
     }
 }
 
-/// Refuses, before any work starts, a figure name without a supported image extension (bad
-/// input, exit 2) and existing figure files unless `force` (exit 3).
+/// Refuses, before any work starts, a figure name without a supported image extension or a
+/// replay page's without `.html` or `.htm`, two outputs on one file (bad input, exit 2), and
+/// existing files unless `force` (exit 3).
 pub fn check_figures(figures: &FigureArgs, force: bool) -> Result<(), Failure> {
     for (flag, path) in [("--plot", &figures.plot), ("--plot-convergence", &figures.plot_convergence)] {
         if let Some(path) = path {
@@ -88,6 +89,12 @@ pub fn check_figures(figures: &FigureArgs, force: bool) -> Result<(), Failure> {
                 "{other} and {flag} both name {}: each output needs a file of its own",
                 path.display()
             )));
+        }
+    }
+    if let Some(path) = &figures.html {
+        let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if !matches!(ext.as_deref(), Some("html" | "htm")) {
+            return Err(Failure::input(anyhow::anyhow!("--html {}: must end in .html or .htm", path.display())));
         }
     }
     for (_, path) in named {
