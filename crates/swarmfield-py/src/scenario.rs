@@ -2,7 +2,7 @@
 //! generated family, with its resolved values readable as Python dicts.
 
 use crate::convert::{from_python, to_python};
-use crate::{scenario_error, unsigned};
+use crate::{invalid, scenario_error, unsigned};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -22,15 +22,15 @@ pub(crate) fn parse_overrides(py: Python<'_>, overrides: Option<Vec<String>>) ->
     overrides
         .unwrap_or_default()
         .iter()
-        .map(|text| Override::parse(text).map_err(|rule| crate::invalid(py, "override", &format!("{text:?}"), &rule)))
+        .map(|text| Override::parse(text).map_err(|rule| invalid(py, "override", &format!("{text:?}"), &rule)))
         .collect()
 }
 
 /// The generator's family by name.
-pub(crate) fn family(name: &str) -> PyResult<Family> {
+pub(crate) fn family(py: Python<'_>, name: &str) -> PyResult<Family> {
     Family::from_name(name).ok_or_else(|| {
         let names: Vec<&str> = Family::ALL.iter().map(|f| f.name()).collect();
-        PyValueError::new_err(format!("family {name:?}: must be one of {}", names.join(", ")))
+        invalid(py, "family", &format!("{name:?}"), &format!("must be one of {}", names.join(", ")))
     })
 }
 
@@ -127,7 +127,7 @@ impl Scenario {
         let obstacles = obstacles.map(|o| unsigned(o, "obstacles")).transpose()?;
         let options = GenOptions { drones, obstacles, size, radius_min, radius_max, paper_weight };
         let overrides = parse_overrides(py, overrides)?;
-        generated(py, self::family(family)?, seed, &options, &overrides).map(|inner| Self { inner })
+        generated(py, self::family(py, family)?, seed, &options, &overrides).map(|inner| Self { inner })
     }
 
     /// The same scenario with `overrides` applied and validated again.

@@ -63,24 +63,29 @@ pub fn sweep<'py>(
     radius_max: Option<f64>,
     paper_weight: bool,
 ) -> PyResult<Bound<'py, PyList>> {
-    let fam = family_named(family)?;
+    let fam = family_named(py, family)?;
     let shard: Option<(usize, usize)> =
         shard.map(|(k, n)| Ok::<_, PyErr>((unsigned(&k, "shard")?, unsigned(&n, "shard")?))).transpose()?;
     let threads: Option<usize> = threads.map(|t| unsigned(t, "threads")).transpose()?;
     let drones = drones.map(|d| unsigned(d, "drones")).transpose()?;
     let obstacles = obstacles.map(|o| unsigned(o, "obstacles")).transpose()?;
+    let not_iterable = || {
+        let value = seeds.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        invalid(py, "seeds", &value, "must be an iterable of integers from 0 to 2^64 - 1 (e.g. range(100))")
+    };
     let seeds: Vec<u64> = seeds
-        .try_iter()?
-        .map(|s| s.and_then(|s| s.extract::<u64>()))
-        .collect::<PyResult<_>>()
-        .map_err(|_| PyValueError::new_err("seeds: must be an iterable of integers >= 0 (e.g. range(100))"))?;
+        .try_iter()
+        .map_err(|_| not_iterable())?
+        .map(|s| s.map_err(|_| not_iterable()).and_then(|s| unsigned(&s, "seeds")))
+        .collect::<PyResult<_>>()?;
     let methods: Vec<Method> = match methods {
         None => vec![Method::Full],
         Some(m) if m.extract::<String>().is_ok_and(|s| s == "all") => Method::ALL.to_vec(),
         Some(m) => {
-            let names: Vec<String> = m
-                .extract()
-                .map_err(|_| PyValueError::new_err("methods: must be a list of method names, or \"all\""))?;
+            let names: Vec<String> = m.extract().map_err(|_| {
+                let value = m.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+                invalid(py, "methods", &value, "must be a list of method names, or \"all\"")
+            })?;
             let mut list = names.iter().map(|n| parse_method(py, n)).collect::<PyResult<Vec<_>>>()?;
             list.sort();
             list.dedup();
@@ -88,18 +93,21 @@ pub fn sweep<'py>(
         }
     };
     if methods.is_empty() {
-        return Err(PyValueError::new_err("methods: at least one method"));
+        return Err(invalid(py, "methods", "[]", "must name at least one method"));
     }
     let shard = shard.unwrap_or((1, 1));
     if !(shard.1 >= 1 && (1..=shard.1).contains(&shard.0)) {
-        return Err(PyValueError::new_err(format!(
-            "shard = {shard:?}: must be (k, n) with 1 <= k <= n (the k-th of n parts, as --shard K/N)"
-        )));
+        return Err(invalid(
+            py,
+            "shard",
+            &format!("{shard:?}"),
+            "must be (k, n) with 1 <= k <= n (the k-th of n parts, as --shard K/N)",
+        ));
     }
     if let Some(t) = threads
         && !(1..=MAX_THREADS).contains(&t)
     {
-        return Err(PyValueError::new_err(format!("threads = {t}: must be 1 to {MAX_THREADS}")));
+        return Err(invalid(py, "threads", &t.to_string(), &format!("must be 1 to {MAX_THREADS}")));
     }
     let safety = safety.map(|name| parse_safety(py, name)).transpose()?;
     let overrides = parse_overrides(py, overrides)?;

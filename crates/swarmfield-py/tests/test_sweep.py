@@ -30,24 +30,31 @@ def test_a_row_is_the_plan_of_its_scene():
 
 
 @pytest.mark.parametrize(
-    "kwargs",
+    "kwargs, field",
     [
-        {"shard": (0, 2)},
-        {"shard": (3, 2)},
-        {"threads": 0},
-        {"methods": ["fast"]},
-        {"methods": []},
-        {"overrides": ["planner.method=full"]},
-        {"safety": "on"},
+        ({"shard": (0, 2)}, "shard"),
+        ({"shard": (3, 2)}, "shard"),
+        ({"threads": 0}, "threads"),
+        ({"methods": ["fast"]}, "method"),
+        ({"methods": []}, "methods"),
+        ({"methods": 3}, "methods"),
+        ({"overrides": ["planner.method=full"]}, "overrides"),
+        ({"safety": "on"}, "safety"),
+        ({"seeds": [-1]}, "seeds"),
+        ({"seeds": [0, 2**64]}, "seeds"),
+        ({"seeds": [1.5]}, "seeds"),
+        ({"seeds": 7}, "seeds"),
     ],
 )
-def test_bad_arguments_raise_value_errors(kwargs):
-    with pytest.raises(ValueError):
-        sf.sweep("trap", seeds=range(2), **kwargs)
+def test_bad_arguments_raise_scenario_errors_that_name_them(kwargs, field):
+    # A ScenarioError is a ValueError; each names the argument, its value and the rule.
+    args = {"seeds": range(2), **kwargs}
+    with pytest.raises(sf.ScenarioError, match=f"^{field} = ") as info:
+        sf.sweep("trap", **args)
+    assert [p["path"] for p in info.value.problems] == [field]
 
 
-def test_bad_seeds_and_families_raise_value_errors():
-    with pytest.raises(ValueError):
-        sf.sweep("trap", seeds=[-1])
-    with pytest.raises(ValueError):
+def test_an_unknown_family_is_named():
+    with pytest.raises(sf.ScenarioError, match='^family = "jungle": must be one of ') as info:
         sf.sweep("jungle", seeds=range(2))
+    assert [p["path"] for p in info.value.problems] == ["family"]
