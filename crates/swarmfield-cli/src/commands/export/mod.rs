@@ -91,16 +91,10 @@ impl Format {
 fn uncertified(result: &ResultDir) -> Option<String> {
     let mut why = Vec::new();
     if !result.uncertified.is_empty() {
-        why.push(format!(
-            "the timed trajectories of {} are not certified clear of the obstacles",
-            crate::table::named(&result.uncertified)
-        ));
+        why.push(crate::table::uncertified_sentence(&result.uncertified));
     }
     if result.conflicts_left > 0 {
-        why.push(format!(
-            "{} pair(s) of timed trajectories come closer than their safety radii",
-            result.conflicts_left
-        ));
+        why.push(crate::table::conflicts_sentence(result.conflicts_left));
     }
     (!why.is_empty()).then(|| why.join("; "))
 }
@@ -204,9 +198,11 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
             )));
         }
     }
+    // The per-drone files' extension, for the folder formats.
+    let ext = format.folder_extension().unwrap_or_default();
     // Built before the target is looked at: a drone that cannot be exported is bad input.
     let crazyswarm_files = if format == Format::Crazyswarm {
-        let files: Vec<(String, String)> = names(&result, "csv")
+        let files: Vec<(String, String)> = names(&result, ext)
             .into_iter()
             .enumerate()
             .map(|(i, name)| crazyswarm::crazyswarm_csv(&result, i).map(|text| (name, text)))
@@ -221,7 +217,7 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
     if target.exists() && !args.force {
         return Err(Failure::output(anyhow!("{}: already exists; pass --force to replace it", target.display())));
     }
-    if let Some(ext) = format.folder_extension() {
+    if format.folder_extension().is_some() {
         refuse_foreign_entries(&target, ext)?;
     }
     match format {
@@ -231,11 +227,11 @@ pub fn run(args: &ExportArgs) -> Result<u8, Failure> {
             write_file_atomic(&target, text.as_bytes(), args.force)
         }
         Format::Crazyswarm => write_dir_atomic(&target, &crazyswarm_files.unwrap_or_default(), args.force),
-        Format::WaypointsCsv => write_dir_atomic(&target, &per_drone(&result, "csv", route::waypoints_csv), args.force),
+        Format::WaypointsCsv => write_dir_atomic(&target, &per_drone(&result, ext, route::waypoints_csv), args.force),
         Format::QgcPlan => {
             let origin = origin.unwrap_or(Origin { lat_deg: 0.0, lon_deg: 0.0, alt_m: 0.0 });
             let end = args.end.unwrap_or_default();
-            let files = per_drone(&result, "plan", |r, i| qgc::qgc_plan(r, i, origin, end));
+            let files = per_drone(&result, ext, |r, i| qgc::qgc_plan(r, i, origin, end));
             write_dir_atomic(&target, &files, args.force)
         }
     }
