@@ -16,6 +16,17 @@ pub fn named(ids: &[impl AsRef<str>]) -> String {
     names
 }
 
+/// Why timed trajectories are not safe to fly, for `run`'s warning and `export`'s refusal:
+/// the drones `ids` have no clearance certificate.
+pub fn uncertified_sentence(ids: &[impl AsRef<str>]) -> String {
+    format!("the timed trajectories of {} are not certified clear of the obstacles", named(ids))
+}
+
+/// The same for `pairs` pairs of timed trajectories left in conflict.
+pub fn conflicts_sentence(pairs: usize) -> String {
+    format!("{pairs} pair(s) of timed trajectories are left closer than their safety radii allow")
+}
+
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(|| "-".to_owned(), |x| format!("{x:.3}"))
 }

@@ -382,15 +382,19 @@ fn export_refuses_uncertified_trajectories_unless_asked() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("res");
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../swarmfield/tests/scenes/jerk-moving.toml");
-    swarmfield().arg("run").arg(&scene).arg("--out").arg(&dir).assert().success();
+    let run = swarmfield().arg("run").arg(&scene).arg("--out").arg(&dir).output().unwrap();
+    assert!(run.status.success());
     assert_eq!(read_json(&dir.join("timed.json"))["uncertified"], serde_json::json!(["d2"]));
+    // `run` warns in the words `export` refuses with.
+    let why = "the timed trajectories of d2 are not certified clear of the obstacles";
+    assert!(String::from_utf8_lossy(&run.stderr).contains(&format!("warning: {why} (trajectory_uncertified)")));
     let formats: [&[&str]; 3] =
         [&["--format", "csv"], &["--format", "waypoints-csv"], &["--format", "qgc-plan", "--origin", "47,8,400"]];
     for format in formats {
         let out = swarmfield().arg("export").arg(&dir).args(format).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{format:?}: {stderr}");
-        assert!(stderr.contains("d2") && stderr.contains("--allow-uncertified"), "{format:?}: {stderr}");
+        assert!(stderr.contains(why) && stderr.contains("--allow-uncertified"), "{format:?}: {stderr}");
         swarmfield().arg("export").arg(&dir).args(format).arg("--allow-uncertified").assert().success();
     }
     swarmfield().arg("export").arg(&dir).args(["--format", "crazyswarm"]).assert().code(2);

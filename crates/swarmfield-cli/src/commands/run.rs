@@ -86,16 +86,11 @@ fn warn_sampled_shortcut(record_every: usize, outcome: &swarmfield::PlanOutcome)
 /// some are not certified clear of the obstacles, or some pairs are left in conflict.
 fn warn_timed(report: &swarmfield::RunReport) {
     if let Some(ids) = report.trajectory_uncertified.as_deref().filter(|ids| !ids.is_empty()) {
-        eprintln!(
-            "warning: the timed trajectories of {} are not certified clear of the obstacles \
-             (trajectory_uncertified); the flight itself is what the metrics checked",
-            crate::table::named(ids)
-        );
+        let why = crate::table::uncertified_sentence(ids);
+        eprintln!("warning: {why} (trajectory_uncertified); the flight itself is what the metrics checked");
     }
     if let Some(n) = report.trajectory_conflicts_left.filter(|&n| n > 0) {
-        eprintln!(
-            "warning: {n} pair(s) of timed trajectories are left closer than their safety radii allow \
-             (trajectory_conflicts_left); the flight itself is what the metrics checked"
-        );
+        let why = crate::table::conflicts_sentence(n);
+        eprintln!("warning: {why} (trajectory_conflicts_left); the flight itself is what the metrics checked");
     }
 }
