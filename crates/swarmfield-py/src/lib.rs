@@ -66,11 +66,16 @@ pub(crate) fn invalid(py: Python<'_>, field: &str, value: &str, rule: &str) -> P
     )
 }
 
+/// `obj` as Python's `repr` writes it, for an error's value (`?` where that fails).
+pub(crate) fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string())
+}
+
 /// The integer argument `field`, from 0 to `T`'s largest, or a `ScenarioError` naming it
 /// (pyo3's own extraction raises an `OverflowError` that names neither).
 pub(crate) fn unsigned<T: TryFrom<u64>>(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<T> {
     let fail = || {
-        let value = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        let value = repr(obj);
         let rule = format!("must be an integer from 0 to 2^{} - 1", 8 * std::mem::size_of::<T>());
         invalid(obj.py(), field, &value, &rule)
     };

@@ -11,7 +11,7 @@
 
 use crate::plan::{parse_method, parse_safety, report_dict};
 use crate::scenario::{family as family_named, generated, parse_overrides};
-use crate::{invalid, unsigned};
+use crate::{invalid, repr, unsigned};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -69,23 +69,22 @@ pub fn sweep<'py>(
     let threads: Option<usize> = threads.map(|t| unsigned(t, "threads")).transpose()?;
     let drones = drones.map(|d| unsigned(d, "drones")).transpose()?;
     let obstacles = obstacles.map(|o| unsigned(o, "obstacles")).transpose()?;
-    let not_iterable = || {
-        let value = seeds.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
-        invalid(py, "seeds", &value, "must be an iterable of integers from 0 to 2^64 - 1 (e.g. range(100))")
-    };
+    // An error the iterable itself raises is the caller's, and passes through as it is.
     let seeds: Vec<u64> = seeds
         .try_iter()
-        .map_err(|_| not_iterable())?
-        .map(|s| s.map_err(|_| not_iterable()).and_then(|s| unsigned(&s, "seeds")))
+        .map_err(|_| {
+            let rule = "must be an iterable of integers from 0 to 2^64 - 1 (e.g. range(100))";
+            invalid(py, "seeds", &repr(seeds), rule)
+        })?
+        .map(|s| s.and_then(|s| unsigned(&s, "seeds")))
         .collect::<PyResult<_>>()?;
     let methods: Vec<Method> = match methods {
         None => vec![Method::Full],
         Some(m) if m.extract::<String>().is_ok_and(|s| s == "all") => Method::ALL.to_vec(),
         Some(m) => {
-            let names: Vec<String> = m.extract().map_err(|_| {
-                let value = m.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
-                invalid(py, "methods", &value, "must be a list of method names, or \"all\"")
-            })?;
+            let names: Vec<String> = m
+                .extract()
+                .map_err(|_| invalid(py, "methods", &repr(m), "must be a list of method names, or \"all\""))?;
             let mut list = names.iter().map(|n| parse_method(py, n)).collect::<PyResult<Vec<_>>>()?;
             list.sort();
             list.dedup();

@@ -54,6 +54,15 @@ def test_bad_arguments_raise_scenario_errors_that_name_them(kwargs, field):
     assert [p["path"] for p in info.value.problems] == [field]
 
 
+def test_an_error_the_seeds_raise_passes_through():
+    def seeds():
+        yield 1
+        raise KeyError("mine")
+
+    with pytest.raises(KeyError, match="mine"):
+        sf.sweep("trap", seeds=seeds())
+
+
 def test_an_unknown_family_is_named():
     with pytest.raises(sf.ScenarioError, match='^family = "jungle": must be one of ') as info:
         sf.sweep("jungle", seeds=range(2))
