@@ -482,36 +482,27 @@ fn issue11_one_output_spelling_for_gen_and_export_with_out_kept_as_an_alias() {
 fn issue11_an_unsupported_figure_extension_is_bad_input_found_before_planning() {
     let dir = tempfile::tempdir().unwrap();
     let results = dir.path().join("results");
-    for flag in ["--plot", "--plot-convergence"] {
+    // The replay page too: `--html scene.png` used to write a page under an image's name.
+    for (flag, name, rule) in [
+        ("--plot", "x.jpg", "must end in .png or .svg"),
+        ("--plot-convergence", "x.jpg", "must end in .png or .svg"),
+        ("--html", "x.png", "must end in .html or .htm"),
+    ] {
         let out = swarmfield()
             .arg("run")
             .arg(scenario("trap.toml"))
             .arg(flag)
-            .arg(dir.path().join("x.jpg"))
+            .arg(dir.path().join(name))
             .arg("--out")
             .arg(&results)
             .output()
             .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{flag}: {stderr}");
-        assert!(stderr.contains(flag) && stderr.contains("x.jpg: must end in .png or .svg"), "{stderr}");
-        // Nothing was planned: no summary, and the result folder was never written.
-        assert!(out.stdout.is_empty() && !results.exists(), "{flag}");
+        assert!(stderr.contains(flag) && stderr.contains(&format!("{name}: {rule}")), "{stderr}");
+        // Nothing was planned: no summary, and neither the result folder nor the file was written.
+        assert!(out.stdout.is_empty() && !results.exists() && !dir.path().join(name).exists(), "{flag}");
     }
-    // The replay page too: `--html scene.png` used to write a page under an image's name.
-    let out = swarmfield()
-        .arg("run")
-        .arg(scenario("trap.toml"))
-        .arg("--html")
-        .arg(dir.path().join("x.png"))
-        .arg("--out")
-        .arg(&results)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("--html") && stderr.contains("x.png: must end in .html or .htm"), "{stderr}");
-    assert!(out.stdout.is_empty() && !results.exists() && !dir.path().join("x.png").exists());
     let out = swarmfield().arg("compare").arg(scenario("trap.toml")).args(["--plot", "grid.gif"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty());
