@@ -151,9 +151,9 @@ fn check_timed(s: &Scenario, out: &swarmfield::PlanOutcome) -> Result<(), String
             return Err(format!("{id}: ends {off} from the flight's end"));
         }
         // A drone that arrived ends within the tolerance it arrived in.
-        let goal = s.drones[i].goal;
-        if s.formation.is_none() && out.report.drones[i].reached && t.end().distance(goal) > p.goal_tolerance {
-            return Err(format!("{id}: ends {} from its goal", t.end().distance(goal)));
+        let from_goal = t.end().distance(s.drones[i].goal);
+        if s.formation.is_none() && out.report.drones[i].reached && from_goal > p.goal_tolerance {
+            return Err(format!("{id}: ends {from_goal} from its goal"));
         }
         if !timed.uncertified.contains(&i) {
             let end = timed.duration_s;
@@ -455,6 +455,7 @@ fn a_flown_path_takes_a_lag_of_its_own_against_a_moving_obstacle() {
     let (s, out) = test_scene("timed-moving");
     let timed = out.timed.as_ref().expect("every step is recorded");
     assert!(timed.uncertified.is_empty() && timed.conflicts_left == 0, "{:?}", timed.uncertified);
+    // Not `check_timed`: a path with a lag of its own may take more pieces than the budget.
     let obstacles = Planner::new(&s).all_obstacles().to_vec();
     for (i, t) in timed.trajectories.iter().enumerate() {
         let r = s.drones[i].limits.safety_radius;

@@ -15,6 +15,7 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
     lists.update(positions);
     let velocities = vec![Vec3::ZERO; positions.len()];
     let still = MovingSnapshot::default();
+    let (max_radius, uniform_radius) = planner.roster.largest_radius();
     let ctx = |neighbours| StepContext {
         params: &planner.params,
         field: &planner.field,
@@ -23,8 +24,8 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
         neighbours,
         goals: &planner.goals,
         limits: planner.roster.limits(),
-        max_radius: planner.roster.largest_radius().0,
-        uniform_radius: planner.roster.largest_radius().1,
+        max_radius,
+        uniform_radius,
         moving: &still,
         positions,
         velocities: &velocities,
