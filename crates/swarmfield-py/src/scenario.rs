@@ -89,9 +89,9 @@ impl Scenario {
     ) -> PyResult<Self> {
         if !data.is_instance_of::<PyDict>() {
             let kind = data.get_type().name()?.to_string();
-            return Err(crate::invalid(py, "data", &kind, &format!("{name}: a scenario must be a dict")));
+            return Err(invalid(py, "data", &kind, &format!("{name}: a scenario must be a dict")));
         }
-        let value = from_python(data).map_err(|e| crate::invalid(py, "data", name, &e.value(py).to_string()))?;
+        let value = from_python(data).map_err(|e| invalid(py, "data", name, &e.value(py).to_string()))?;
         let text = serde_json::to_string_pretty(&value).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let overrides = parse_overrides(py, overrides)?;
         // A dict has no lines and columns: its problems are named by key path only.
