@@ -143,6 +143,28 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// The planner's drone sources come from the squared distance its sieve took: they must be
+    /// the plain sources bit for bit, coincident and nearly coincident drones included.
+    #[test]
+    fn a_drone_source_from_its_squared_distance_is_the_plain_one(
+        p in vec3(50.0),
+        offset in vec3(4.0),
+        scale in prop::sample::select(vec![1.0, 1e-3, 1e-160, 1e-300, 0.0]),
+        (i, k) in (0..4usize, 0..4usize),
+        radius_k in 0.05..2.0f64,
+    ) {
+        let f = field(Method::Modified, Some(5.0), 3.0);
+        let q = p + offset * scale;
+        let (plain, at) = (f.drone_source_of(i, p, k, q, radius_k), f.drone_source_at(i, p, k, q, radius_k, p.distance_squared(q)));
+        prop_assert_eq!(plain.clearance.to_bits(), at.clearance.to_bits());
+        prop_assert_eq!(plain.normal.to_array().map(f64::to_bits), at.normal.to_array().map(f64::to_bits));
+        prop_assert_eq!(plain.gain.to_bits(), at.gain.to_bits());
+    }
+}
+
 #[test]
 fn zero_force_at_goal_without_sources() {
     for method in [Method::Classical, Method::Modified] {

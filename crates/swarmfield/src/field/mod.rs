@@ -170,6 +170,45 @@ impl FieldParams {
         }
     }
 
+    /// [`FieldParams::drone_source_of`], bit for bit, from the squared centre distance
+    /// `d_sq = p_i.distance_squared(p_k)` that a caller has already taken: the distance is its
+    /// square root, so neither the offset's squared length nor its root is taken again.
+    ///
+    /// ```
+    /// use swarmfield::field::FieldParams;
+    /// use swarmfield::math::Vec3;
+    /// use swarmfield::PlannerParams;
+    /// let field = FieldParams::from_params(&PlannerParams::default());
+    /// let (p, q) = (Vec3::new(0.3, -1.2, 4.0), Vec3::new(2.9, 0.4, 3.1));
+    /// let d_sq = p.distance_squared(q);
+    /// assert_eq!(field.drone_source_at(0, p, 1, q, 0.5, d_sq), field.drone_source_of(0, p, 1, q, 0.5));
+    /// ```
+    #[must_use]
+    #[inline]
+    pub fn drone_source_at(
+        &self,
+        i: usize,
+        p_i: Vec3,
+        k: usize,
+        p_k: Vec3,
+        radius_k: Real,
+        d_sq: Real,
+    ) -> RepulsiveSource {
+        // `offset.length()` is `offset.length_squared().sqrt()`, and `d_sq` is that squared
+        // length (`distance_squared` is `(p_i - p_k).length_squared()`); `unit_or` divides by
+        // the same length under the same test.
+        let offset = p_i - p_k;
+        let len = d_sq.sqrt();
+        let normal = if len > 1e-300 && len.is_finite() {
+            offset / len
+        } else if i < k {
+            -Vec3::Z
+        } else {
+            Vec3::Z
+        };
+        RepulsiveSource { clearance: len - (self.safety_radius + radius_k), normal, gain: self.drone_gain }
+    }
+
     /// These parameters for a drone of safety radius `radius`.
     #[must_use]
     pub fn with_radius(self, radius: Real) -> Self {

@@ -366,16 +366,17 @@ impl StepContext<'_> {
         // above rounding), tested on the squared distance before the source is computed.
         let cut = (reach.drones + (field.safety_radius + self.max_radius)) * (1.0 + 1e-9);
         let cut_sq = cut * cut;
-        let source = |k: usize, q: Vec3, sources: &mut Sources| {
+        let source = |k: usize, q: Vec3, d_sq: Real, sources: &mut Sources| {
             let r_k = if self.uniform_radius { self.max_radius } else { self.limits[k].safety_radius };
-            let s = field.drone_source_of(i, p, k, q, r_k);
+            let s = field.drone_source_at(i, p, k, q, r_k, d_sq);
             if s.clearance <= reach.drones {
                 sources.push((k as u32, s));
             }
         };
         let drone = |k: usize, q: Vec3, sources: &mut Sources| {
-            if k != i && p.distance_squared(q) <= cut_sq {
-                source(k, q, sources);
+            let d_sq = p.distance_squared(q);
+            if k != i && d_sq <= cut_sq {
+                source(k, q, d_sq, sources);
             }
         };
         match self.neighbours {
@@ -414,7 +415,7 @@ impl StepContext<'_> {
                 // The lists hold no drone itself; the cut is tested without a branch.
                 for_each_within_sq(p, cut_sq, lists.candidates(i), self.positions, |k, q, d_sq| {
                     nearest_sq = nearest_sq.min(d_sq);
-                    source(k, q, sources);
+                    source(k, q, d_sq, sources);
                 });
                 near.see(Seen {
                     call: self.call,
