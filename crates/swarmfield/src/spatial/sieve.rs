@@ -13,6 +13,9 @@ use crate::math::{Real, Vec3};
 /// Candidates written before the kept ones are handed on.
 const CHUNK: usize = 64;
 
+/// Candidates valued before the kept ones are handed on ([`for_each_kept`]).
+const KEPT_CHUNK: usize = 32;
+
 /// A buffer of kept candidates (see the module docs).
 #[derive(Clone, Debug)]
 pub(crate) struct Sieve {
@@ -73,17 +76,22 @@ pub(crate) fn for_each_kept(
     keep: impl Fn(Real) -> bool,
     mut f: impl FnMut(u32, Real),
 ) {
-    let mut kept = [(0_u32, 0.0); CHUNK];
-    for chunk in candidates.chunks(CHUNK) {
+    // Two plain arrays, not one of pairs: a step calls this for every drone, and zeroing an
+    // array of `(u32, f64)` (padded) took a 16-round loop of scalar stores, more than the
+    // sifting of a typical list (docs/PERFORMANCE.md, issue 14's ninth pass); plain arrays
+    // are zeroed by a few wide stores. `KEPT_CHUNK` candidates cover most lists in one or two
+    // rounds.
+    let (mut index, mut kept) = ([0_u32; KEPT_CHUNK], [0.0; KEPT_CHUNK]);
+    for chunk in candidates.chunks(KEPT_CHUNK) {
         let mut n = 0;
         for &j in chunk {
             let v = value(j);
             // `n` is at most the candidate's place in its chunk, so the mask only spares the
             // bounds check.
-            kept[n & (CHUNK - 1)] = (j, v);
+            (index[n & (KEPT_CHUNK - 1)], kept[n & (KEPT_CHUNK - 1)]) = (j, v);
             n += usize::from(keep(v));
         }
-        for &(j, v) in &kept[..n] {
+        for (&j, &v) in index[..n].iter().zip(&kept[..n]) {
             f(j, v);
         }
     }
@@ -97,7 +105,7 @@ mod tests {
     #[test]
     fn the_sieve_keeps_what_the_plain_loop_keeps_in_its_order() {
         let mut rng = DroneRng::new(11, 0);
-        for n in [0, 1, 63, 64, 65, 200] {
+        for n in [0, 1, 31, 32, 33, 63, 64, 65, 200] {
             let points: Vec<Vec3> =
                 (0..n).map(|_| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0).collect();
             let candidates: Vec<u32> = (0..n as u32).rev().collect();
