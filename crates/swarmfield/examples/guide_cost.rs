@@ -11,12 +11,14 @@
 //! one repetition the process does little else, so `/usr/bin/time` gives its CPU time too (on a
 //! shared machine the wall-clock time depends on the load).
 
+mod common;
+
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 use swarmfield::geometry::Shape;
 use swarmfield::guide::Guide;
 use swarmfield::math::Vec3;
-use swarmfield::{Method, Planner, Scenario};
+use swarmfield::{Method, Planner};
 
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
@@ -29,12 +31,9 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let mut scenario = match Scenario::from_path(&path) {
+    let mut scenario = match common::load(&path) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     scenario.params.method = Method::Guided;
     let starts: Vec<Vec3> = scenario.drones.iter().map(|d| d.start).collect();

@@ -12,10 +12,12 @@
 //! uniform position noise in world units (default 0.02). The noise and the intervals are seeded
 //! from the scenario seed, so every run prints the same numbers.
 
+mod common;
+
 use std::process::ExitCode;
+use swarmfield::Planner;
 use swarmfield::math::Vec3;
 use swarmfield::rng::DroneRng;
-use swarmfield::{Planner, Scenario};
 
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
@@ -28,12 +30,9 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let scenario = match Scenario::from_path(&path) {
+    let scenario = match common::load(&path) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let goals: Vec<Vec3> = scenario.drones.iter().map(|d| d.goal).collect();
     let planner = Planner::from_parts(goals.clone(), scenario.obstacles_and_surfaces(), scenario.params, scenario.seed);

@@ -11,6 +11,8 @@
 //! Arguments: a scenario file (default `scenarios/paper.toml`), the number of repetitions
 //! (default 20) and optionally one method's name.
 
+mod common;
+
 use std::process::ExitCode;
 use std::time::Instant;
 use swarmfield::{Method, PlannerParams, Scenario};
@@ -34,12 +36,9 @@ fn main() -> ExitCode {
         eprintln!("error: method = {name:?}: must be one of classical, modified, escape, full");
         return ExitCode::from(2);
     }
-    let scenario = match Scenario::from_path(&path) {
+    let scenario = match common::load(&path) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let mut total = 0.0;
     for method in paper.into_iter().filter(|m| only.as_deref().is_none_or(|o| o == m.name())) {
