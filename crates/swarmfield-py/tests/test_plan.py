@@ -35,6 +35,9 @@ def test_arrays_have_the_documented_shapes_and_dtypes():
     coarse = sf.plan(sc, method="escape", seed=7, record_every=50)
     assert np.array_equal(coarse.positions[-1], res.positions[-1]) and len(coarse.times) < len(res.times)
     assert sf.plan(sc, record_every=0).positions.shape[0] <= 2
+    # None is the default, every step (the stub's Optional[int] = 1).
+    every = sf.plan(sc, method="escape", seed=7, record_every=None)
+    assert np.array_equal(every.positions, res.positions) and np.array_equal(every.times, res.times)
 
 
 def online(sc, method, seed, clock):

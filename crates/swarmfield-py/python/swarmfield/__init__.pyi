@@ -130,12 +130,13 @@ def plan(
     method: Optional[str] = None,
     seed: Optional[int] = None,
     safety: Optional[str] = None,
-    record_every: int = 1,
+    record_every: Optional[int] = 1,
 ) -> PlanResult:
     """Plans the scenario as ``swarmfield run`` does, with the GIL released.
 
     ``method``, ``seed`` and ``safety`` (``"filter"`` or ``"off"``) replace the scenario's;
-    ``record_every=K`` keeps every K-th step (plus the first and last), ``0`` none.
+    ``record_every=K`` keeps every K-th step (plus the first and last), ``0`` none, ``None``
+    the default 1.
     """
 
 class Planner:
