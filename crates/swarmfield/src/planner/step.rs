@@ -402,9 +402,11 @@ impl StepContext<'_> {
                 let items = near.get(obstacles, p, radius, NEAR_LIST_MARGIN * radius);
                 // What the step sees is kept for the metrics: an obstacle not kept has a
                 // clearance above the reach, a drone not kept a squared distance above the cut.
+                // A kept value passed its test, so it is a number: the plain comparison is
+                // `min`'s value without `min`'s handling of NaN (five instructions a source).
                 let (mut nearest, mut nearest_sq) = (reach.obstacles, cut_sq);
                 for_each_kept(items, clearance, within, |j, c| {
-                    nearest = nearest.min(c);
+                    nearest = if c < nearest { c } else { nearest };
                     let source = match ball(j) {
                         Some(s) => field.sphere_source(&s, p),
                         None => field.obstacle_source(shape(j), p),
@@ -414,7 +416,7 @@ impl StepContext<'_> {
                 let first_drone = sources.len();
                 // The lists hold no drone itself; the cut is tested without a branch.
                 for_each_within_sq(p, cut_sq, lists.candidates(i), self.positions, |k, q, d_sq| {
-                    nearest_sq = nearest_sq.min(d_sq);
+                    nearest_sq = if d_sq < nearest_sq { d_sq } else { nearest_sq };
                     source(k, q, d_sq, sources);
                 });
                 near.see(Seen {
