@@ -38,8 +38,21 @@ pub fn clamp_length(v: Vec3, max_len: Real) -> Vec3 {
 /// ```
 #[must_use]
 pub fn unit_or(v: Vec3, fallback: Vec3) -> Vec3 {
-    let len = v.length();
-    if len > 1e-300 && len.is_finite() { v / len } else { fallback }
+    unit_of_length_or_else(v, v.length(), || fallback)
+}
+
+/// [`unit_or`] for a caller that has already taken `len = v.length()` (bit for bit the same),
+/// the fallback made only when it is needed.
+///
+/// ```
+/// use swarmfield::math::{unit_or, unit_of_length_or_else, Vec3};
+/// let v = Vec3::new(0.3, -2.0, 1.1);
+/// assert_eq!(unit_of_length_or_else(v, v.length(), || Vec3::Z), unit_or(v, Vec3::Z));
+/// ```
+#[must_use]
+#[inline]
+pub fn unit_of_length_or_else(v: Vec3, len: Real, fallback: impl FnOnce() -> Vec3) -> Vec3 {
+    if len > 1e-300 && len.is_finite() { v / len } else { fallback() }
 }
 
 /// Any unit vector orthogonal to the unit vector `n`.

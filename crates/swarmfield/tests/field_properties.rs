@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 use swarmfield::field::{FieldParams, GoalWeight, RepulsiveSource, repulsive_force};
 use swarmfield::geometry::{Shape, Sphere};
-use swarmfield::math::Vec3;
+use swarmfield::math::{Vec3, unit_or};
 use swarmfield::{Method, PlannerParams};
 
 fn vec3(range: f64) -> impl Strategy<Value = Vec3> {
@@ -147,7 +147,9 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
     /// The planner's drone sources come from the squared distance its sieve took: they must be
-    /// the plain sources bit for bit, coincident and nearly coincident drones included.
+    /// the plain definition bit for bit (clearance `|p_i - p_k| - (r_i + r_k)`, normal the unit
+    /// offset, `-z` for the lower index where the drones coincide), nearly coincident drones
+    /// included.
     #[test]
     fn a_drone_source_from_its_squared_distance_is_the_plain_one(
         p in vec3(50.0),
@@ -158,10 +160,14 @@ proptest! {
     ) {
         let f = field(Method::Modified, Some(5.0), 3.0);
         let q = p + offset * scale;
-        let (plain, at) = (f.drone_source_of(i, p, k, q, radius_k), f.drone_source_at(i, p, k, q, radius_k, p.distance_squared(q)));
-        prop_assert_eq!(plain.clearance.to_bits(), at.clearance.to_bits());
-        prop_assert_eq!(plain.normal.to_array().map(f64::to_bits), at.normal.to_array().map(f64::to_bits));
-        prop_assert_eq!(plain.gain.to_bits(), at.gain.to_bits());
+        let at = f.drone_source_at(i, p, k, q, radius_k, p.distance_squared(q));
+        let clearance = (p - q).length() - (f.safety_radius + radius_k);
+        let normal = unit_or(p - q, if i < k { -Vec3::Z } else { Vec3::Z });
+        prop_assert_eq!(clearance.to_bits(), at.clearance.to_bits());
+        prop_assert_eq!(normal.to_array().map(f64::to_bits), at.normal.to_array().map(f64::to_bits));
+        prop_assert_eq!(f.drone_gain.to_bits(), at.gain.to_bits());
+        // The public entry point is the same function.
+        prop_assert_eq!(f.drone_source_of(i, p, k, q, radius_k), at);
     }
 }
 

@@ -30,7 +30,7 @@ pub use repulsive::{RepulsiveSource, repulsive_force, repulsive_potential};
 pub use weight::GoalWeight;
 
 use crate::geometry::{Shape, Sphere, SurfaceDistance};
-use crate::math::{Real, Vec3, unit_or};
+use crate::math::{Real, Vec3, unit_of_length_or_else};
 use crate::params::PlannerParams;
 
 /// Clearances below `RHO_MIN_FRACTION * rho0` are clamped to it inside the field.
@@ -161,27 +161,23 @@ impl FieldParams {
     #[must_use]
     #[inline]
     pub fn drone_source_of(&self, i: usize, p_i: Vec3, k: usize, p_k: Vec3, radius_k: Real) -> RepulsiveSource {
-        let offset = p_i - p_k;
-        let fallback = if i < k { -Vec3::Z } else { Vec3::Z };
-        RepulsiveSource {
-            clearance: offset.length() - (self.safety_radius + radius_k),
-            normal: unit_or(offset, fallback),
-            gain: self.drone_gain,
-        }
+        self.drone_source_at(i, p_i, k, p_k, radius_k, p_i.distance_squared(p_k))
     }
 
-    /// [`FieldParams::drone_source_of`], bit for bit, from the squared centre distance
-    /// `d_sq = p_i.distance_squared(p_k)` that a caller has already taken: the distance is its
-    /// square root, so neither the offset's squared length nor its root is taken again.
+    /// [`FieldParams::drone_source_of`] from the squared centre distance
+    /// `d_sq = p_i.distance_squared(p_k)` that a caller has already taken (the planner's
+    /// sieve): the distance is its square root, bit for bit `(p_i - p_k).length()`, so neither
+    /// the offset's squared length nor its root is taken again.
     ///
     /// ```
     /// use swarmfield::field::FieldParams;
-    /// use swarmfield::math::Vec3;
+    /// use swarmfield::math::{unit_or, Vec3};
     /// use swarmfield::PlannerParams;
     /// let field = FieldParams::from_params(&PlannerParams::default());
     /// let (p, q) = (Vec3::new(0.3, -1.2, 4.0), Vec3::new(2.9, 0.4, 3.1));
-    /// let d_sq = p.distance_squared(q);
-    /// assert_eq!(field.drone_source_at(0, p, 1, q, 0.5, d_sq), field.drone_source_of(0, p, 1, q, 0.5));
+    /// let s = field.drone_source_at(0, p, 1, q, 0.5, p.distance_squared(q));
+    /// assert_eq!(s.clearance, (p - q).length() - (field.safety_radius + 0.5));
+    /// assert_eq!(s.normal, unit_or(p - q, -Vec3::Z));
     /// ```
     #[must_use]
     #[inline]
@@ -195,18 +191,15 @@ impl FieldParams {
         d_sq: Real,
     ) -> RepulsiveSource {
         // `offset.length()` is `offset.length_squared().sqrt()`, and `d_sq` is that squared
-        // length (`distance_squared` is `(p_i - p_k).length_squared()`); `unit_or` divides by
-        // the same length under the same test.
+        // length (`distance_squared` is `(p_i - p_k).length_squared()`).
         let offset = p_i - p_k;
         let len = d_sq.sqrt();
-        let normal = if len > 1e-300 && len.is_finite() {
-            offset / len
-        } else if i < k {
-            -Vec3::Z
-        } else {
-            Vec3::Z
-        };
-        RepulsiveSource { clearance: len - (self.safety_radius + radius_k), normal, gain: self.drone_gain }
+        let fallback = || if i < k { -Vec3::Z } else { Vec3::Z };
+        RepulsiveSource {
+            clearance: len - (self.safety_radius + radius_k),
+            normal: unit_of_length_or_else(offset, len, fallback),
+            gain: self.drone_gain,
+        }
     }
 
     /// These parameters for a drone of safety radius `radius`.
