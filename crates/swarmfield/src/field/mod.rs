@@ -28,6 +28,7 @@ mod weight;
 pub use attractive::{attractive_force, attractive_potential};
 pub use repulsive::{RepulsiveSource, repulsive_force, repulsive_potential};
 pub use weight::GoalWeight;
+pub(crate) use weight::PreparedWeight;
 
 use crate::geometry::{Shape, Sphere, SurfaceDistance};
 use crate::math::{Real, Vec3, unit_of_length_or_else};
@@ -220,11 +221,28 @@ impl FieldParams {
     /// ```
     #[must_use]
     pub fn total_force(&self, p: Vec3, goal: Vec3, sources: impl IntoIterator<Item = RepulsiveSource>) -> Vec3 {
+        self.total_force_with(p, goal, &self.weight.prepared(), sources)
+    }
+
+    /// [`FieldParams::total_force`] with this field's weight prepared by the caller (a step
+    /// prepares it once for every drone). The weight is evaluated only when there is a source
+    /// to weigh: without one the force is the attraction alone, as it would be anyway.
+    pub(crate) fn total_force_with(
+        &self,
+        p: Vec3,
+        goal: Vec3,
+        weight: &PreparedWeight,
+        sources: impl IntoIterator<Item = RepulsiveSource>,
+    ) -> Vec3 {
         let to_goal = p - goal;
-        let (w, grad_w) = self.weight.eval(to_goal);
         let mut force = attractive_force(self.attractive_gain, to_goal);
+        let mut sources = sources.into_iter();
+        let Some(first) = sources.next() else { return force };
+        let (w, grad_w) = weight.eval(to_goal);
+        let (rho0, rho_min) = (self.influence_distance, self.rho_min());
+        force += repulsive_force(&first, rho0, rho_min, w, grad_w);
         for source in sources {
-            force += repulsive_force(&source, self.influence_distance, self.rho_min(), w, grad_w);
+            force += repulsive_force(&source, rho0, rho_min, w, grad_w);
         }
         force
     }

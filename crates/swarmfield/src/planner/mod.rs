@@ -493,6 +493,7 @@ impl Planner {
         let ctx = StepContext {
             params: &self.params,
             field: &self.field,
+            weight: self.field.weight.prepared(),
             obstacles: self.obstacles.static_obstacles(),
             balls: self.obstacles.static_balls(),
             neighbours,

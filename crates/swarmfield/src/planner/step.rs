@@ -25,7 +25,7 @@
 //! filter again ([`StepContext::resolve`], driven by [`crate::safety::settle_strained`]).
 
 use crate::escape::{EscapeMemory, LANES, WindowBlock};
-use crate::field::{FieldParams, RepulsiveSource};
+use crate::field::{FieldParams, PreparedWeight, RepulsiveSource};
 use crate::guide::{FollowContext, Follower};
 use crate::kinematics::Kinematics;
 use crate::math::{Real, Vec3};
@@ -228,6 +228,8 @@ pub(super) struct StepContext<'a> {
     pub(super) params: &'a PlannerParams,
     /// The field's parameters (its safety radius is replaced by each drone's own).
     pub(super) field: &'a FieldParams,
+    /// The field's weight, prepared once for the step.
+    pub(super) weight: PreparedWeight,
     /// The static obstacles.
     pub(super) obstacles: &'a [Obstacle],
     /// The same, packed ([`Ball`]s, one per obstacle).
@@ -464,7 +466,7 @@ impl StepContext<'_> {
             obstacles: sources[..obstacle_sources].iter().filter(within).count() as u32,
             drones: sources[obstacle_sources..].iter().filter(within).count() as u32,
         };
-        let mut force = field.total_force(p, goal, sources.iter().filter(within).map(|&(_, s)| s));
+        let mut force = field.total_force_with(p, goal, &self.weight, sources.iter().filter(within).map(|&(_, s)| s));
         force += field.moving_force(p, goal, self.moving);
         memory.escape_started = false;
         let k = &setup.kinematics;
