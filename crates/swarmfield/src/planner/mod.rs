@@ -58,7 +58,7 @@ pub use tracked::TrackedObstacle;
 
 use crate::error::{Error, Result};
 use crate::escape::StallWindows;
-use crate::field::FieldParams;
+use crate::field::{FieldParams, PreparedWeight};
 use crate::formation::Formation;
 use crate::geometry::Shape;
 use crate::guide::{FollowContext, Follower, Guide, Route};
@@ -124,6 +124,8 @@ pub struct EscapeEvent {
 pub struct Planner {
     params: PlannerParams,
     field: FieldParams,
+    /// The field's weight, prepared once (the field never changes).
+    weight: PreparedWeight,
     obstacles: Obstacles,
     goals: Vec<Vec3>,
     /// The drones' ids and limits.
@@ -265,6 +267,7 @@ impl Planner {
     fn build(parts: Parts) -> Self {
         let Parts { goals, roster, obstacles, params, formation, index } = parts;
         let obstacles = Obstacles::new(obstacles);
+        let field = FieldParams::from_params(&params);
         let mut planner = Self {
             obstacle_index: obstacle_index(index, obstacles.static_obstacles()),
             lists: drone_lists(&params, roster.limits()),
@@ -274,7 +277,8 @@ impl Planner {
             lent_reach: 0.0,
             interactions: Interactions::default(),
             filter_stats: FilterStats::default(),
-            field: FieldParams::from_params(&params),
+            weight: field.weight.prepared(),
+            field,
             params,
             index,
             obstacles,
@@ -493,7 +497,7 @@ impl Planner {
         let ctx = StepContext {
             params: &self.params,
             field: &self.field,
-            weight: self.field.weight.prepared(),
+            weight: self.weight,
             obstacles: self.obstacles.static_obstacles(),
             balls: self.obstacles.static_balls(),
             neighbours,
