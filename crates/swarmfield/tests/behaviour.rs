@@ -353,7 +353,7 @@ fn window_wall(width: f64, max_steps: usize) -> Scenario {
 /// The same squeeze in a designed world: one drone through a square window little wider than
 /// itself (clearance 0.1 and 0.3 a side for `r = 0.5`). With the full lookahead kept it hovered
 /// in front of either for the whole budget. At 1.2 the pass holds for this start, not for every
-/// start near it (about half of the starts within 3e-3 of it get through; ALGORITHM.md 13.6):
+/// start near it (11 of 20 starts moved by at most 3.3e-3 get through; ALGORITHM.md 13.6):
 /// a change to the field's last bits that fails it here needs that measurement, not a retune.
 #[test]
 fn guided_flies_through_a_window_little_wider_than_the_drone() {

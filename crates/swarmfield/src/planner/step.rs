@@ -228,7 +228,7 @@ pub(super) struct StepContext<'a> {
     pub(super) params: &'a PlannerParams,
     /// The field's parameters (its safety radius is replaced by each drone's own).
     pub(super) field: &'a FieldParams,
-    /// The field's weight, prepared once for the step.
+    /// The field's weight, prepared (the planner keeps it, since its field never changes).
     pub(super) weight: PreparedWeight,
     /// The static obstacles.
     pub(super) obstacles: &'a [Obstacle],
