@@ -9,7 +9,7 @@
 //! Where the moving obstacles are at that clock is the obstacle module's
 //! ([`crate::obstacle::MovingSnapshot`]).
 
-use super::{FieldParams, RepulsiveSource, repulsive_force};
+use super::{FieldParams, PreparedWeight, RepulsiveSource, repulsive_force};
 use crate::math::{Vec3, unit_or};
 use crate::obstacle::MovingSnapshot;
 
@@ -33,6 +33,18 @@ impl FieldParams {
     /// ```
     #[must_use]
     pub fn moving_force(&self, p: Vec3, goal: Vec3, moving: &MovingSnapshot) -> Vec3 {
+        self.moving_force_with(p, goal, &self.weight.prepared(), moving)
+    }
+
+    /// [`FieldParams::moving_force`] with this field's weight prepared by the caller (the
+    /// planner keeps it prepared, as for [`FieldParams::total_force`]).
+    pub(crate) fn moving_force_with(
+        &self,
+        p: Vec3,
+        goal: Vec3,
+        weight: &PreparedWeight,
+        moving: &MovingSnapshot,
+    ) -> Vec3 {
         if moving.is_empty() {
             return Vec3::ZERO;
         }
@@ -45,7 +57,7 @@ impl FieldParams {
                 RepulsiveSource { normal: Self::sidestep_normal(s.normal, m.velocity), ..s }
             })
             .filter(|s| s.clearance <= rho0);
-        self.moving_obstacle_force(p, goal, sources)
+        self.moving_obstacle_force_with(p, goal, weight, sources)
     }
 
     /// Repulsion of moving obstacles on a drone at `p` with goal `goal`.
@@ -71,7 +83,18 @@ impl FieldParams {
         goal: Vec3,
         sources: impl IntoIterator<Item = RepulsiveSource>,
     ) -> Vec3 {
-        let (w, grad_w) = self.weight.eval(p - goal);
+        self.moving_obstacle_force_with(p, goal, &self.weight.prepared(), sources)
+    }
+
+    /// [`FieldParams::moving_obstacle_force`] with this field's weight prepared by the caller.
+    fn moving_obstacle_force_with(
+        &self,
+        p: Vec3,
+        goal: Vec3,
+        weight: &PreparedWeight,
+        sources: impl IntoIterator<Item = RepulsiveSource>,
+    ) -> Vec3 {
+        let (w, grad_w) = weight.eval(p - goal);
         let (w, grad_w) = if w >= 1.0 { (w, grad_w) } else { (1.0, Vec3::ZERO) };
         sources
             .into_iter()

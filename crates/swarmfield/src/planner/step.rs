@@ -467,7 +467,7 @@ impl StepContext<'_> {
             drones: sources[obstacle_sources..].iter().filter(within).count() as u32,
         };
         let mut force = field.total_force_with(p, goal, &self.weight, sources.iter().filter(within).map(|&(_, s)| s));
-        force += field.moving_force(p, goal, self.moving);
+        force += field.moving_force_with(p, goal, &self.weight, self.moving);
         memory.escape_started = false;
         let k = &setup.kinematics;
         // The stall detector's free step: what the attraction alone would fly in one `dt`.

@@ -19,7 +19,7 @@ fn sources_both_ways(scenario: &Scenario, positions: &[Vec3]) -> Vec<[Vec<(u32, 
     let ctx = |neighbours| StepContext {
         params: &planner.params,
         field: &planner.field,
-        weight: planner.field.weight.prepared(),
+        weight: planner.weight,
         obstacles: planner.obstacles.static_obstacles(),
         balls: planner.obstacles.static_balls(),
         neighbours,
